@@ -1,0 +1,151 @@
+// The frictional-contact (FC) problem and the solver interface, organised like PETSc's KSP:
+// one abstract solver, implementations registered by name (solvers/<name>.cpp), chosen at run
+// time with -fc_type, configured with options under a prefix (default "fc_").
+//
+// Problem (FCLIB local form, 3 rows per contact: N, T1, T2):
+//   u = W r + q,  û = u + [mu‖u_T‖, 0, 0],  K* ∋ û ⊥ r ∈ K,  K = {‖r_T‖ ≤ mu r_N}.
+#pragma once
+
+#include "petsc_compat.hpp"
+
+#include <petscmat.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace delassus {
+
+struct FCProblem {
+  Mat W = nullptr;  // MATBAIJ (seq or mpi), block size 3, one block row per contact
+  Vec q = nullptr;  // 3 entries per contact, same layout as W's rows
+  Vec mu = nullptr; // one friction coefficient per contact (same row distribution / 3)
+  PetscInt nc = 0;  // number of contacts (global)
+  std::string name; // where it came from (file name, "step 120"), for messages only
+};
+
+// Creates W (block size 3, preallocated from per-block-row counts), q and mu on comm.
+PetscErrorCode FCProblemCreate(MPI_Comm comm, PetscInt nc_local, const PetscInt *d_nnz,
+                               const PetscInt *o_nnz, FCProblem *p);
+PetscErrorCode FCProblemDestroy(FCProblem *p);
+
+enum class FCReason {
+  iterating = 0,
+  converged_rtol,
+  converged_atol,
+  converged_trivial, // nothing to solve (no contacts)
+  diverged_max_it,
+  diverged_nan,
+  diverged_local,       // a local (per-contact) solve failed
+  diverged_line_search, // Newton's line search could not decrease the merit function
+  diverged_linear_solve,
+  diverged_breakdown
+};
+const char *FCReasonName(FCReason r);
+inline bool FCReasonConverged(FCReason r) {
+  return r == FCReason::converged_rtol || r == FCReason::converged_atol ||
+         r == FCReason::converged_trivial;
+}
+
+struct FCResult {
+  PetscInt iterations = 0;
+  PetscReal residual = 0;   // the chosen residual (-fc_residual) of the returned r
+  PetscReal error = 0;      // unscaled natural-map residual e(r)
+  FCReason reason = FCReason::iterating;
+  PetscReal seconds = 0;
+  std::vector<PetscReal> history;         // residual per iteration when monitored / recorded
+  std::vector<PetscReal> history_seconds; // wall seconds at each history entry
+};
+
+enum class FCResidualKind { plain, siconos };
+enum class FCOnFailure { cont, warn, abort };
+
+// Natural-map residual e(r) = ‖r − P_K(r − (u + s))‖₂ with s = [mu‖u_T‖,0,0] per contact
+// and u = W r + q (computed here into u). Scaled as `kind` says: plain e/(1+‖q‖),
+// siconos e/max(‖q‖,‖r‖,‖u‖). Collective.
+PetscErrorCode FCResidual(const FCProblem &p, Vec r, Vec u, FCResidualKind kind,
+                          PetscReal *scaled, PetscReal *e);
+// Same, when u = W r + q is already known.
+PetscErrorCode FCResidualKnownU(const FCProblem &p, Vec r, Vec u, FCResidualKind kind,
+                                PetscReal *scaled, PetscReal *e);
+
+class FCSolver {
+public:
+  explicit FCSolver(MPI_Comm comm) : comm_(comm) {}
+  virtual ~FCSolver() = default;
+  FCSolver(const FCSolver &) = delete;
+  FCSolver &operator=(const FCSolver &) = delete;
+
+  // Reads the common options (-<prefix>rtol, atol, max_it, residual, monitor, view,
+  // warm_start, on_failure) and then the implementation's own.
+  PetscErrorCode setFromOptions(const char *prefix = "fc_");
+  virtual PetscErrorCode setUp(const FCProblem &p) {
+    (void)p;
+    return PETSC_SUCCESS;
+  }
+  // Solves from the initial r given (zeroed first unless warm_start); on return r and
+  // u = W r + q belong together and res holds the independent residual of r.
+  PetscErrorCode solve(const FCProblem &p, Vec r, Vec u, FCResult *res);
+  PetscErrorCode view(PetscViewer viewer) const;
+
+  const std::string &type() const { return type_; }
+  const std::string &prefix() const { return prefix_; }
+  PetscReal rtol() const { return rtol_; }
+  PetscReal atol() const { return atol_; }
+  PetscInt maxIt() const { return max_it_; }
+  FCResidualKind residualKind() const { return residual_kind_; }
+  bool warmStart() const { return warm_start_; }
+  void setTolerances(PetscReal rtol, PetscReal atol, PetscInt max_it) {
+    rtol_ = rtol;
+    atol_ = atol;
+    max_it_ = max_it;
+  }
+  void setWarmStart(bool w) { warm_start_ = w; }
+  void setRecordHistory(bool h) { record_history_ = h; }
+  void setOnFailure(FCOnFailure f) { on_failure_ = f; }
+
+  // For implementations: the stopping test on the scaled residual, the monitor line and the
+  // history record. Returns the reason (iterating while neither converged nor diverged).
+  FCReason checkConvergence(PetscInt it, PetscReal scaled, PetscReal e, FCResult *res) const;
+
+  std::string type_;
+
+protected:
+  virtual PetscErrorCode setFromOptionsImpl(PetscOptionItems *PetscOptionsObject) {
+    (void)PetscOptionsObject;
+    return PETSC_SUCCESS;
+  }
+  virtual PetscErrorCode solveImpl(const FCProblem &p, Vec r, Vec u, FCResult *res) = 0;
+  virtual PetscErrorCode viewImpl(PetscViewer viewer) const {
+    (void)viewer;
+    return PETSC_SUCCESS;
+  }
+
+  MPI_Comm comm_;
+  std::string prefix_ = "fc_";
+  PetscReal rtol_ = 1e-8, atol_ = 1e-14;
+  PetscInt max_it_ = 10000;
+  FCResidualKind residual_kind_ = FCResidualKind::plain;
+  bool monitor_ = false, view_ = false, warm_start_ = true, record_history_ = false;
+  FCOnFailure on_failure_ = FCOnFailure::warn;
+  PetscReal t_start_ = 0;
+};
+
+using FCSolverFactory = std::function<std::unique_ptr<FCSolver>(MPI_Comm)>;
+
+// The registry. FCRegisterAll() registers every built-in type (fc_register_all.cpp).
+PetscErrorCode FCRegister(const char *name, FCSolverFactory factory);
+PetscErrorCode FCRegisterAll();
+std::vector<std::string> FCRegisteredTypes();
+// Creates the solver named by -<prefix>type (default "nsgs") and calls setFromOptions.
+PetscErrorCode FCSolverCreateFromOptions(MPI_Comm comm, const char *prefix,
+                                         std::unique_ptr<FCSolver> *solver);
+// Creates a solver of the given type (no options read yet).
+PetscErrorCode FCSolverCreate(MPI_Comm comm, const char *type, std::unique_ptr<FCSolver> *solver);
+
+// The PetscLogEvent of the whole solve (every solver's own events are registered by itself).
+PetscErrorCode FCLogEventsRegister();
+extern PetscLogEvent FC_Solve, FC_Residual;
+
+} // namespace delassus

@@ -1,0 +1,19 @@
+// Registers every built-in solver (like KSPRegisterAll). Each solver file defines its
+// FCCreate_<name>; adding one is a line here and a file, nothing else.
+#include "fc.hpp"
+
+namespace delassus {
+
+std::unique_ptr<FCSolver> FCCreate_nsgs(MPI_Comm comm);
+
+PetscErrorCode FCRegisterAll() {
+  static bool done = false;
+  PetscFunctionBeginUser;
+  if (done) PetscFunctionReturn(PETSC_SUCCESS);
+  done = true;
+  PetscCall(FCLogEventsRegister());
+  PetscCall(FCRegister("nsgs", FCCreate_nsgs));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace delassus

@@ -1,0 +1,53 @@
+// A case builds the world from its options and may steer the run (stages, measurements).
+// Cases are registered by name like solvers and chosen with -case_type.
+#pragma once
+
+#include "output.hpp"
+#include "step.hpp"
+#include "world.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+
+namespace delassus {
+
+class Case {
+public:
+  virtual ~Case() = default;
+  // Reads the case's own options and builds the bodies (after the -world_ options are set).
+  virtual PetscErrorCode build(World *w) = 0;
+  // Before each step: stage switches; *stop ends the run after this point.
+  virtual PetscErrorCode beforeStep(World *w, bool *stop) {
+    (void)w;
+    *stop = false;
+    return PETSC_SUCCESS;
+  }
+  // After each step: lambda and measurements.
+  virtual PetscErrorCode afterStep(const World &w, const Stepper &st, StepRecord *rec, Output *out) {
+    (void)w, (void)st, (void)rec, (void)out;
+    return PETSC_SUCCESS;
+  }
+  // At the end of a completed run, before the output file is closed.
+  virtual PetscErrorCode finish(const World &w, Output *out) {
+    (void)w, (void)out;
+    return PETSC_SUCCESS;
+  }
+  std::string name;
+};
+
+using CaseFactory = std::function<std::unique_ptr<Case>()>;
+PetscErrorCode CaseRegister(const char *name, CaseFactory f);
+PetscErrorCode CaseRegisterAll();
+PetscErrorCode CaseCreate(const char *name, std::unique_ptr<Case> *c);
+
+// Options shared by cases: -world_dt, -world_gravity, -world_alert, -world_mu, ...
+PetscErrorCode WorldSetFromOptions(World *w);
+// Validates a built world: positive radii and masses, mu >= 0, overlaps within tolerance.
+PetscErrorCode WorldValidate(const World &w);
+
+// Reads a list option: returns false when absent, errors when present with a wrong length.
+PetscErrorCode OptionsGetRealList(const char *name, PetscInt expected_multiple, std::vector<PetscReal> *v,
+                                  bool *found);
+
+} // namespace delassus
