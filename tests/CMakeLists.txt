@@ -1,1 +1,44 @@
-# tests
+# CTest suite. Each area keeps its tests in its own folder (tests/<area>/CMakeLists.txt) and
+# uses the helpers below, so MPI-as-root settings and paths live in one place.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(DELASSUS_FCLIB_DIR "${CMAKE_SOURCE_DIR}/../shared/fclib" CACHE PATH "FCLIB problems for the solver tests")
+set(DELASSUS_PYTHON /usr/bin/python3)
+set(DELASSUS_TEST_ENV
+    OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+    OMPI_MCA_btl_vader_single_copy_mechanism=none
+    PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/lib
+    DELASSUS_SOURCE_DIR=${CMAKE_SOURCE_DIR} DELASSUS_BINARY_DIR=${CMAKE_BINARY_DIR}
+    DELASSUS_FCLIB_DIR=${DELASSUS_FCLIB_DIR})
+
+# delassus_test(NAME name COMMAND cmd... [LABELS l...] [TIMEOUT s] [PROCESSORS n])
+function(delassus_test)
+  cmake_parse_arguments(T "" "NAME;TIMEOUT;PROCESSORS" "COMMAND;LABELS" ${ARGN})
+  add_test(NAME ${T_NAME} COMMAND ${T_COMMAND} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 300)
+  endif()
+  set_tests_properties(${T_NAME} PROPERTIES ENVIRONMENT "${DELASSUS_TEST_ENV}" TIMEOUT ${T_TIMEOUT})
+  if(T_LABELS)
+    set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
+  endif()
+  if(T_PROCESSORS)
+    set_tests_properties(${T_NAME} PROPERTIES PROCESSORS ${T_PROCESSORS})
+  endif()
+endfunction()
+
+# delassus_gtest(target sources...): a GoogleTest executable with PETSc initialised by
+# tests/gtest_petsc_main.cpp; each TEST becomes a CTest test.
+function(delassus_gtest target)
+  add_executable(${target} ${ARGN} ${CMAKE_SOURCE_DIR}/tests/gtest_petsc_main.cpp)
+  target_link_libraries(${target} PRIVATE delassus_sim GTest::gtest)
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
+                       PROPERTIES ENVIRONMENT "${DELASSUS_TEST_ENV}" TIMEOUT 300)
+endfunction()
+
+file(GLOB DELASSUS_TEST_AREAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
+foreach(area ${DELASSUS_TEST_AREAS})
+  get_filename_component(dir ${area} DIRECTORY)
+  add_subdirectory(${dir})
+endforeach()
