@@ -1,0 +1,230 @@
+"""Split-bottom run files: the input contract of tools/sb-analyze and its reader.
+
+CONTRACT (DESIGN.md section 5, extended -- never renamed).  One HDF5 file per run, SI units:
+
+  root attribute  complete      int, 1 once the run finished and the file was closed
+  /options        string dataset: every option of the run ("-sb_lx 0.04 -sb_vshear 0.007 ...")
+  /timeseries/    1-D datasets, one entry per step: step, t, lambda, piston_z, n_contacts,
+                  fc_iterations, fc_residual, ...; packing_fraction, coordination when measured
+  /fields         group; attributes (the run's parameters):
+                    lx, ly      box size [m]; the split is at x = lx/2, the bottom at z = 0
+                    r_max       maximum grain radius [m] (the analysis' unit of length)
+                    v_shear     [m/s] (each bottom half moves with -/+ v_shear e_y)
+                    gravity     0 | 1
+                    pressure    piston pressure F_pist/(lx ly) [Pa]
+                    H           filling height [m] (mean piston height over the measurement)
+                  optional attributes: density (grain density, kg/m^3), g (m/s^2, default 9.81)
+  /fields/x (nx), /fields/z (nz)  cell centres [m]
+  /fields/window_<k>/   k = 0, 1, ...: one measurement window; attributes lambda_begin, lambda_end
+      v      (nz, nx, 3)     velocity (v_x, v_y, v_z) [m/s], mass-weighted over y and the window
+      sigma  (nz, nx, 3, 3)  stress [Pa], sigma[iz, ix, a, b], COMPRESSION POSITIVE:
+                             (1/(V T)) sum_steps sum_contacts l_a r_b with l = x_j - x_i and r the
+                             impulse on j from i, plus the kinetic part (1/V) sum m v'_a v'_b
+      mass   (nz, nx)        time-averaged grain mass in the cell [kg] (cell volume dx ly dz)
+  /snapshots/<k>/...     particle snapshots (not read here)
+
+The reader converts to the analysis' units: lengths in R_max, velocities in v_shear, stresses
+in Pa, time as the shear displacement lambda = 2 v_shear t / R_max.
+"""
+import os
+import re
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+
+REQUIRED_ATTRS = ("lx", "ly", "r_max", "v_shear", "gravity", "pressure", "H")
+
+
+class SBInputError(Exception):
+    """A run file that does not follow the contract above."""
+
+
+@dataclass
+class Window:
+    """One measurement window (or several merged), in analysis units."""
+    name: str
+    lambda_begin: float
+    lambda_end: float
+    v: np.ndarray       # (nz, nx, 3) in units of v_shear
+    sigma: np.ndarray   # (nz, nx, 3, 3) in Pa, symmetrised, compression positive
+    mass: np.ndarray    # (nz, nx) kg
+
+    @property
+    def dlambda(self):
+        return self.lambda_end - self.lambda_begin
+
+
+@dataclass
+class Run:
+    path: str
+    label: str
+    options: str
+    lx: float           # R_max units
+    ly: float
+    H: float
+    r_max: float        # m
+    v_shear: float      # m/s
+    gravity: bool
+    pressure: float     # Pa
+    density: float      # kg/m^3 or nan
+    g: float            # m/s^2
+    x: np.ndarray       # cell centres, R_max units
+    z: np.ndarray
+    windows: list       # [Window], sorted by k
+    timeseries: dict = field(default_factory=dict)
+    complete: bool = True
+    sigma_sign_flipped: bool = False
+    notes: list = field(default_factory=list)
+
+
+def _window_index(name):
+    m = re.fullmatch(r"window_(\d+)", name)
+    return int(m.group(1)) if m else None
+
+
+def _decode(s):
+    if isinstance(s, bytes):
+        return s.decode(errors="replace")
+    if isinstance(s, np.ndarray):
+        return _decode(s[()])
+    return str(s)
+
+
+def select_windows(names, spec):
+    """names: window names sorted by k; spec 'all' | 'last' | 'k,k,...' -> selected names."""
+    if spec in (None, "", "all"):
+        return list(names)
+    if spec == "last":
+        return list(names[-1:])
+    by_k = {_window_index(n): n for n in names}
+    out = []
+    for tok in spec.split(","):
+        tok = tok.strip()
+        if not tok.isdigit():
+            raise SBInputError(f"--windows: '{tok}' is not all, last or a window number")
+        if int(tok) not in by_k:
+            raise SBInputError(f"--windows: no window_{tok}; the file has "
+                               f"{', '.join(str(k) for k in sorted(by_k))}")
+        out.append(by_k[int(tok)])
+    return out
+
+
+def load_run(path, label=None, windows="all", allow_incomplete=False):
+    """Reads one run file; raises SBInputError naming the file and what is missing."""
+    import h5py
+    if not os.path.exists(path):
+        raise SBInputError(f"{path}: no such file")
+    try:
+        f = h5py.File(path, "r")
+    except OSError as e:
+        raise SBInputError(f"{path}: not a readable HDF5 file ({e})") from None
+    with f:
+        complete = int(f.attrs.get("complete", 0)) == 1
+        if not complete:
+            msg = (f"{path}: root attribute complete != 1 (the run did not finish or the file "
+                   f"was not closed)")
+            if not allow_incomplete:
+                raise SBInputError(msg + "; pass --allow-incomplete to analyse it anyway")
+            warnings.warn(msg + "; analysing it anyway (--allow-incomplete)")
+        if "fields" not in f:
+            raise SBInputError(f"{path}: no /fields group (was the run a split-bottom run with "
+                               f"measurement windows?)")
+        fg = f["fields"]
+        missing = [a for a in REQUIRED_ATTRS if a not in fg.attrs]
+        if missing:
+            raise SBInputError(f"{path}: /fields lacks the attribute(s) {', '.join(missing)}")
+        for d in ("x", "z"):
+            if d not in fg:
+                raise SBInputError(f"{path}: no /fields/{d} (cell centres)")
+        names = sorted((n for n in fg if _window_index(n) is not None), key=_window_index)
+        if not names:
+            raise SBInputError(f"{path}: /fields has no window_<k> groups (no measurement window "
+                               f"was completed)")
+        names = select_windows(names, windows)
+        a = {k: float(fg.attrs[k]) for k in REQUIRED_ATTRS}
+        r, vs = a["r_max"], a["v_shear"]
+        if not (r > 0 and vs > 0 and a["lx"] > 0 and a["H"] > 0):
+            raise SBInputError(f"{path}: /fields attributes r_max, v_shear, lx, H must be > 0")
+        x = np.asarray(fg["x"][...], float) / r
+        z = np.asarray(fg["z"][...], float) / r
+        wins = []
+        for n in names:
+            g = fg[n]
+            for d in ("v", "sigma", "mass"):
+                if d not in g:
+                    raise SBInputError(f"{path}: /fields/{n} has no dataset {d}")
+            for at in ("lambda_begin", "lambda_end"):
+                if at not in g.attrs:
+                    raise SBInputError(f"{path}: /fields/{n} lacks the attribute {at}")
+            v = np.asarray(g["v"][...], float)
+            s = np.asarray(g["sigma"][...], float)
+            m = np.asarray(g["mass"][...], float)
+            nz, nx = len(z), len(x)
+            if v.shape != (nz, nx, 3) or s.shape != (nz, nx, 3, 3) or m.shape != (nz, nx):
+                raise SBInputError(
+                    f"{path}: /fields/{n} shapes v{v.shape} sigma{s.shape} mass{m.shape} do not "
+                    f"match (nz, nx) = ({nz}, {nx})")
+            wins.append(Window(n, float(g.attrs["lambda_begin"]), float(g.attrs["lambda_end"]),
+                               v / vs, 0.5 * (s + np.swapaxes(s, -1, -2)), m))
+        ts = {}
+        if "timeseries" in f:
+            for k, d in f["timeseries"].items():
+                if isinstance(d, h5py.Dataset) and d.ndim == 1:
+                    ts[k] = np.asarray(d[...], float)
+        options = _decode(f["options"][()]) if "options" in f else ""
+        run = Run(path=path, label=label or default_label(path), options=options,
+                  lx=a["lx"] / r, ly=a["ly"] / r, H=a["H"] / r, r_max=r, v_shear=vs,
+                  gravity=bool(round(a["gravity"])), pressure=a["pressure"],
+                  density=float(fg.attrs.get("density", np.nan)),
+                  g=float(fg.attrs.get("g", 9.81)), x=x, z=z, windows=wins, timeseries=ts,
+                  complete=complete)
+    _check_sigma_sign(run)
+    return run
+
+
+def _check_sigma_sign(run):
+    """The contract says compression positive; a granular packing is compressed, so a negative
+    mean pressure means the file uses the tension-positive convention: flip it and say so."""
+    tr = sum(float(np.sum(np.trace(w.sigma, axis1=-2, axis2=-1) * (w.mass > 0)))
+             for w in run.windows)
+    if tr < 0:
+        for w in run.windows:
+            w.sigma = -w.sigma
+        run.sigma_sign_flipped = True
+        msg = (f"{run.path}: mean pressure from /fields/*/sigma is negative; the file seems to "
+               f"store stress tension-positive -- flipped to compression-positive")
+        run.notes.append(msg)
+        warnings.warn(msg)
+
+
+def default_label(path):
+    stem = os.path.splitext(os.path.basename(path))[0]
+    if stem == "run":  # tools/run-case writes runs/<case>/run.h5
+        stem = os.path.basename(os.path.dirname(os.path.abspath(path))) or stem
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
+
+
+def unique_labels(paths):
+    labels, seen = [], {}
+    for p in paths:
+        lab = default_label(p)
+        seen[lab] = seen.get(lab, 0) + 1
+        labels.append(lab if seen[lab] == 1 else f"{lab}-{seen[lab]}")
+    return labels
+
+
+def merge_windows(windows, name=None):
+    """Merged field of consecutive windows: time (lambda) weighted; velocity also mass weighted."""
+    wt = np.array([max(w.dlambda, 0.0) for w in windows])
+    if not np.all(wt > 0):
+        wt = np.ones(len(windows))
+    wt = wt / wt.sum()
+    mass = sum(a * w.mass for a, w in zip(wt, windows))
+    mv = sum(a * w.mass[..., None] * w.v for a, w in zip(wt, windows))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        v = np.where(mass[..., None] > 0, mv / mass[..., None], 0.0)
+    sigma = sum(a * w.sigma for a, w in zip(wt, windows))
+    nm = name or (windows[0].name if len(windows) == 1 else
+                  f"{windows[0].name}..{windows[-1].name}")
+    return Window(nm, windows[0].lambda_begin, windows[-1].lambda_end, v, sigma, mass)
