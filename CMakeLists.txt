@@ -33,10 +33,16 @@ find_package(fclib CONFIG REQUIRED)
 
 # The frictional-contact solver layer: no particle code, usable on its own (delassus-fc).
 file(GLOB DELASSUS_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/solvers/*.cpp)
+list(FILTER DELASSUS_SOLVER_SOURCES EXCLUDE REGEX ".*/solvers/fclib_raw\\.cpp$")
+# libfclib (and the serial HDF5 it is built on) is seen by solvers/fclib_raw.cpp alone: its own
+# target, so the serial HDF5 headers never reach a file that uses PETSc's (Open MPI) HDF5.
+add_library(delassus_fclib STATIC ${CMAKE_SOURCE_DIR}/solvers/fclib_raw.cpp)
+target_link_libraries(delassus_fclib PRIVATE FCLIB::fclib)
 add_library(delassus_fc ${DELASSUS_SOLVER_SOURCES})
 target_include_directories(delassus_fc PUBLIC ${CMAKE_SOURCE_DIR}/solvers ${CMAKE_SOURCE_DIR}/src)
+target_include_directories(delassus_fc PRIVATE ${HDF5_INCLUDE_DIRS}) # petscviewerhdf5.h (fclib_io.cpp)
 target_link_libraries(delassus_fc PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen)
-target_link_libraries(delassus_fc PRIVATE FCLIB::fclib)
+target_link_libraries(delassus_fc PRIVATE delassus_fclib)
 
 # The simulator: particles, detection, assembly, time step, cases, output.
 file(GLOB DELASSUS_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
