@@ -25,7 +25,7 @@ public:
     PetscCall(PetscOptionsReal("-r_max", "Largest radius (m)", "Case", rmax, &rmax, nullptr));
     PetscCall(PetscOptionsReal("-density", "Grain density (kg/m^3)", "Case", density, &density, nullptr));
     PetscCall(PetscOptionsReal("-pressure", "Piston pressure (Pa)", "Case", pressure, &pressure, nullptr));
-    PetscCall(PetscOptionsReal("-wall_mu", "Friction of walls and bottom (default: -world_mu)", "Case", wall_mu,
+    PetscCall(PetscOptionsReal("-wall_mu", "Friction of the side walls (default: -world_mu)", "Case", wall_mu,
                                &wall_mu, nullptr));
     PetscOptionsEnd();
     PetscCheck(n > 0 && lx > 0 && ly > 0 && height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
@@ -35,14 +35,14 @@ public:
     w->par.periodic_y = true;
     w->par.y_lo = 0;
     w->par.y_hi = ly;
-    auto plane = [&](Vec3 p, Vec3 nrm, const char *name) {
+    auto plane = [&](Vec3 p, Vec3 nrm, double mu, const char *name) {
       Plane pl;
-      pl.point = p, pl.normal = nrm, pl.mu = wall_mu, pl.name = name;
+      pl.point = p, pl.normal = nrm, pl.mu = mu, pl.name = name;
       w->planes.push_back(pl);
     };
-    plane(Vec3::Zero(), Vec3::UnitZ(), "bottom");
-    plane(Vec3::Zero(), Vec3::UnitX(), "left");
-    plane(Vec3(lx, 0, 0), -Vec3::UnitX(), "right");
+    plane(Vec3::Zero(), Vec3::UnitZ(), w->mu_spheres, "bottom");
+    plane(Vec3::Zero(), Vec3::UnitX(), wall_mu, "left");
+    plane(Vec3(lx, 0, 0), -Vec3::UnitX(), wall_mu, "right");
     GasSpec g;
     g.n = n, g.lo = Vec3::Zero(), g.hi = Vec3(lx, ly, height), g.r_min = rmin, g.r_max = rmax, g.density = density;
     g.gap = 0.05 * rmin;

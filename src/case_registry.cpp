@@ -71,10 +71,10 @@ PetscErrorCode WorldSetFromOptions(World *w) {
   WorldParams &p = w->par;
   PetscReal g[3] = {p.gravity.x(), p.gravity.y(), p.gravity.z()}, yr[2] = {p.y_lo, p.y_hi};
   PetscInt ng = 3, ny = 2;
-  PetscBool per = p.periodic_y ? PETSC_TRUE : PETSC_FALSE, fy;
+  PetscBool per = p.periodic_y ? PETSC_TRUE : PETSC_FALSE, fy, fg;
   PetscOptionsBegin(PETSC_COMM_WORLD, "world_", "World options", "World");
   PetscCall(PetscOptionsReal("-dt", "Time step (s)", "World", p.dt, &p.dt, nullptr));
-  PetscCall(PetscOptionsRealArray("-gravity", "Gravity vector (m/s^2)", "World", g, &ng, nullptr));
+  PetscCall(PetscOptionsRealArray("-gravity", "Gravity vector (m/s^2)", "World", g, &ng, &fg));
   PetscCall(PetscOptionsReal("-alert", "Alert distance as a fraction of R_min", "World", p.alert, &p.alert, nullptr));
   PetscCall(PetscOptionsReal("-mu", "Sphere-sphere friction coefficient", "World", w->mu_spheres, &w->mu_spheres, nullptr));
   PetscCall(PetscOptionsBool("-periodic_y", "Periodic in y", "World", per, &per, nullptr));
@@ -82,7 +82,7 @@ PetscErrorCode WorldSetFromOptions(World *w) {
   PetscCall(PetscOptionsReal("-overlap_tol", "Initial overlap allowed, fraction of the smaller radius", "World",
                              p.overlap_tol, &p.overlap_tol, nullptr));
   PetscOptionsEnd();
-  PetscCheck(ng == 3, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ, "-world_gravity needs 3 numbers, got %" PetscInt_FMT, ng);
+  PetscCheck(!fg || ng == 3, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ, "-world_gravity needs 3 numbers, got %" PetscInt_FMT, ng);
   PetscCheck(!fy || ny == 2, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ, "-world_y_range needs 2 numbers (y_lo,y_hi)");
   PetscCheck(p.dt > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_dt must be positive, got %g", p.dt);
   PetscCheck(p.alert >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_alert must be >= 0, got %g", p.alert);

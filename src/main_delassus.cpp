@@ -6,9 +6,4 @@ static const char help[] =
     "delassus: 3D contact dynamics (Moreau-Jean) of rigid frictional spheres on PETSc.\n"
     "  delassus -options_file_yaml cases/NAME.yaml [-fc_type nsgs|...] [-log_view]\n";
 
-int main(int argc, char **argv) {
-  PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
-  PetscErrorCode ierr = delassus::RunMain();
-  PetscCall(PetscFinalize());
-  return ierr ? 1 : 0;
-}
+int main(int argc, char **argv) { return delassus::RunProgram(argc, argv, help, delassus::RunMain); }

@@ -5,6 +5,8 @@
 #include "step.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <string>
 
 namespace delassus {
@@ -28,6 +30,25 @@ PetscErrorCode CheckOptionsUsed() {
              "unused option(s):%s (misspelled, or not read by -case_type/-fc_type in use; -help lists them)",
              list.c_str());
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+int RunProgram(int argc, char **argv, const char *help, PetscErrorCode (*body)()) {
+  if (PetscInitialize(&argc, &argv, nullptr, help)) return 1;
+  PetscBool traceback = PETSC_FALSE;
+  (void)PetscOptionsGetBool(nullptr, nullptr, "-delassus_traceback", &traceback, nullptr);
+  if (!traceback) (void)PetscPushErrorHandler(PetscReturnErrorHandler, nullptr);
+  const PetscErrorCode ierr = body();
+  if (ierr) {
+    const char *text = nullptr;
+    char *specific = nullptr;
+    (void)PetscErrorMessage(ierr, &text, &specific);
+    const char *prog = std::strrchr(argv[0], '/') ? std::strrchr(argv[0], '/') + 1 : argv[0];
+    std::fprintf(stderr, "%s: error: %s\n", prog, specific && specific[0] ? specific : (text ? text : "unknown error"));
+    std::fflush(stderr);
+  }
+  if (!traceback) (void)PetscPopErrorHandler();
+  (void)PetscFinalize();
+  return ierr ? 1 : 0;
 }
 
 namespace {
