@@ -104,6 +104,12 @@ public:
   void setWarmStart(bool w) { warm_start_ = w; }
   void setRecordHistory(bool h) { record_history_ = h; }
   void setOnFailure(FCOnFailure f) { on_failure_ = f; }
+  // For composite solvers (fallback): take over another solver's tolerances, iteration cap,
+  // residual kind, monitor and history settings (not view, warm start or failure policy).
+  void copyCommonSettings(const FCSolver &o) {
+    rtol_ = o.rtol_, atol_ = o.atol_, max_it_ = o.max_it_;
+    residual_kind_ = o.residual_kind_, monitor_ = o.monitor_, record_history_ = o.record_history_;
+  }
 
   // For implementations: the stopping test on the scaled residual, the monitor line and the
   // history record. Returns the reason (iterating while neither converged nor diverged).

@@ -5,6 +5,9 @@
 namespace delassus {
 
 std::unique_ptr<FCSolver> FCCreate_nsgs(MPI_Comm comm);
+std::unique_ptr<FCSolver> FCCreate_newton_ac(MPI_Comm comm);
+std::unique_ptr<FCSolver> FCCreate_newton_fb(MPI_Comm comm);
+std::unique_ptr<FCSolver> FCCreate_fallback(MPI_Comm comm);
 
 PetscErrorCode FCRegisterAll() {
   static bool done = false;
@@ -13,6 +16,9 @@ PetscErrorCode FCRegisterAll() {
   done = true;
   PetscCall(FCLogEventsRegister());
   PetscCall(FCRegister("nsgs", FCCreate_nsgs));
+  PetscCall(FCRegister("newton_ac", FCCreate_newton_ac));
+  PetscCall(FCRegister("newton_fb", FCCreate_newton_fb));
+  PetscCall(FCRegister("fallback", FCCreate_fallback));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -47,6 +47,13 @@ PetscErrorCode FCSolver::setFromOptions(const char *prefix) {
                              "FCSolver", warm, &warm, nullptr));
   PetscCall(PetscOptionsEList("-on_failure", "What a failed solve does", "FCSolver", failures, 3,
                               failures[ifail], &ifail, nullptr));
+  // The common settings are final before the implementation reads its own options (composite
+  // solvers such as fallback hand them to their stages there).
+  residual_kind_ = (FCResidualKind)ires;
+  on_failure_ = (FCOnFailure)ifail;
+  monitor_ = monitor;
+  view_ = view;
+  warm_start_ = warm;
   PetscCall(setFromOptionsImpl(PetscOptionsObject));
   PetscOptionsEnd();
   PetscCheck(rtol_ >= 0 && atol_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
@@ -54,11 +61,6 @@ PetscErrorCode FCSolver::setFromOptions(const char *prefix) {
              prefix_.c_str(), (double)rtol_, (double)atol_);
   PetscCheck(max_it_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-%smax_it must be non-negative (got %" PetscInt_FMT ")", prefix_.c_str(), max_it_);
-  residual_kind_ = (FCResidualKind)ires;
-  on_failure_ = (FCOnFailure)ifail;
-  monitor_ = monitor;
-  view_ = view;
-  warm_start_ = warm;
   if (view_) PetscCall(this->view(PETSC_VIEWER_STDOUT_(comm_)));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
