@@ -1,0 +1,294 @@
+#!/usr/bin/python3
+"""tools/sb-analyze on synthetic split-bottom files with known fields (sb_synthetic.py): the
+recovered numbers against the true ones, and the error cases.
+
+  /usr/bin/python3 tests/analysis/test_sb_analyze.py [Recovery|Series|Errors]
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+import h5py
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import sb_synthetic  # noqa: E402
+
+SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.normpath(os.path.join(HERE, "..", "..")))
+TOOL = os.path.join(SRC, "tools", "sb-analyze")
+
+
+def analyze(*args, expect=0):
+    p = subprocess.run(["/usr/bin/python3", TOOL, *args], capture_output=True, text=True)
+    if p.returncode != expect:
+        raise AssertionError(f"sb-analyze {' '.join(args)} returned {p.returncode}, expected "
+                             f"{expect}\nstdout:\n{p.stdout}\nstderr:\n{p.stderr}")
+    return p
+
+
+def results(outdir):
+    with open(os.path.join(outdir, "results.json")) as f:
+        return json.load(f)
+
+
+class Recovery(unittest.TestCase):
+    """One run without gravity (8 windows) and one with gravity (4 windows), equal H."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        d = cls.tmp.name
+        cls.t0 = sb_synthetic.write_run(os.path.join(d, "nog.h5"), W_top=6.0, xc=40.3, seed=11)
+        cls.t1 = sb_synthetic.write_run(os.path.join(d, "grav.h5"), W_top=5.0, xc=39.8,
+                                        gravity=True, n_windows=4, alpha_deg=-8.0,
+                                        ratio_vu=0.85, ratio_yu=0.97, seed=12)
+        # figures for one run only (they take most of the time), numbers for both
+        cls.out = os.path.join(d, "out")
+        analyze(os.path.join(d, "nog.h5"), "-o", cls.out)
+        cls.fig_res = results(cls.out)
+        analyze(os.path.join(d, "nog.h5"), os.path.join(d, "grav.h5"), "-o",
+                os.path.join(d, "out2"), "--figures", "none")
+        cls.res = results(os.path.join(d, "out2"))
+        cls.r0, cls.r1 = cls.res["runs"]
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_top_width_and_centre(self):
+        for r, t in ((self.r0, self.t0), (self.r1, self.t1)):
+            top = r["top"]
+            # the top row's centre is at z/H = 25.5/25.6, where the circle is 1 - 8e-6
+            self.assertAlmostEqual(top["z_top"], 25.5)
+            self.assertLess(abs(top["W_top"] / t["W_top"] - 1), 0.01, top)
+            self.assertLess(top["W_top_err"], 0.01 * t["W_top"])
+            self.assertLess(abs(top["W_top_moment"] / t["W_top"] - 1), 0.03, top)
+            self.assertLess(abs(top["W_top_circle_fit"] / t["W_top"] - 1), 0.005, top)
+            self.assertEqual(top["n_heights"], 26)                 # every occupied height
+            self.assertLess(abs(r["xc"]["mean_dev"] - (t["xc"] - 40.0)), 0.02)
+            self.assertLess(abs(r["xc"]["max_abs_dev_from_lx_half"] - abs(t["xc"] - 40.0)), 0.05)
+            for h in r["heights"]:
+                self.assertLess(abs(h["xc"] - t["xc"]), 0.05, h)
+
+    def test_widths_per_height(self):
+        for h in self.r0["heights"]:
+            W = sb_synthetic.width_profile(h["z"], 25.6, 6.0)
+            self.assertLess(abs(h["W"] / W - 1), 0.02, h)
+            self.assertLess(abs(h["W_moment"] / W - 1), 0.06, h)
+
+    def test_quarter_circle(self):
+        for r in (self.r0, self.r1):
+            self.assertLess(r["top"]["qc_rms"], 0.006)
+            self.assertLess(r["top"]["qc_rms_moment"], 0.03)
+
+    def test_deviation_is_the_noise(self):
+        # merged noise: 0.003 / sqrt(windows); the fit removes 2 of 80 degrees of freedom
+        for r, n in ((self.r0, 8), (self.r1, 4)):
+            sigma = 0.003 / math.sqrt(n) * math.sqrt(1 - 2 / 80)
+            self.assertLess(abs(r["deviation"]["top_layer_rms"] / sigma - 1), 0.25)
+            self.assertLess(r["deviation"]["max_abs_over_v_shear"], 5.5 * sigma)
+            self.assertGreater(r["deviation"]["max_abs_over_v_shear"], 2.5 * sigma)
+
+    def test_orthogonal_velocities(self):
+        for r, t in ((self.r0, self.t0), (self.r1, self.t1)):
+            a = np.abs(t["ortho_amps"])
+            got = [w["ortho_max"] for w in r["windows"]]
+            np.testing.assert_allclose(got, a, rtol=1e-9)
+            amps = t["ortho_amps"]
+            self.assertAlmostEqual(r["orthogonal"]["merged"]["max"], abs(amps.mean()), delta=1e-12)
+            self.assertAlmostEqual(r["orthogonal"]["merged"]["x_at_max"], 39.5)
+            self.assertAlmostEqual(r["orthogonal"]["merged"]["z_at_max"], 12.5)
+            groups = r["orthogonal"]["fall"]["groups"]
+            self.assertEqual([g["group"] for g in groups], [2 ** k for k in range(len(groups))])
+            for g in groups:
+                m = g["group"]
+                want = np.mean([abs(amps[i * m:(i + 1) * m].mean()) for i in range(len(amps) // m)])
+                self.assertAlmostEqual(g["max_mean"], want, delta=1e-12)
+                self.assertAlmostEqual(g["dlambda"], 20.0 * m)
+
+    def test_sigma_zz_constant_without_gravity(self):
+        s = self.r0["sigma_zz"]
+        self.assertLess(abs(s["mean"] / 500.0 - 1), 1e-3)
+        self.assertLess(abs(s["rel_change_over_H"]), 3e-3)
+        self.assertLess(abs(s["slope_Pa_per_m"]), 4 * s["slope_err_Pa_per_m"] + 1.0)
+        self.assertLess(abs(s["at_H"] - 500.0), 1.0)
+        self.assertLess(abs(s["rho_bulk_mass_field"] / 1440.0 - 1), 1e-9)
+
+    def test_sigma_zz_linear_with_gravity(self):
+        s = self.r1["sigma_zz"]
+        rho = 0.6 * 2400.0
+        self.assertLess(abs(s["slope_Pa_per_m"] / (-rho * 9.81) - 1), 0.01, s)
+        self.assertLess(abs(s["rho_bulk_from_slope"] / rho - 1), 0.01)
+        self.assertLess(abs(s["packing_fraction_from_slope"] - 0.6), 0.006)
+        self.assertLess(abs(s["at_H"] - 25.0), 2.0)
+
+    def test_stress_ratio_and_angle(self):
+        for r, t in ((self.r0, self.t0), (self.r1, self.t1)):
+            st = r["stress"]
+            self.assertGreater(st["n_cells"], 100)
+            # sigma_v'v'/sigma_u'u' needs only the stress, so it is exact; alpha needs grad v_y
+            # from the noisy velocity field
+            self.assertAlmostEqual(st["ratio_vu"]["median"], t["ratio_vu"], delta=1e-6)
+            self.assertAlmostEqual(st["ratio_yu"]["median"], t["ratio_yu"], delta=1e-6)
+            self.assertAlmostEqual(st["shear_ratio"]["median"], 0.35, delta=1e-6)
+            self.assertAlmostEqual(st["remaining_uv"]["median"], 0.0, delta=1e-9)
+            self.assertAlmostEqual(st["alpha_deg"]["median"], t["alpha_deg"], delta=0.5)
+            self.assertAlmostEqual(st["alpha_deg"]["mass_mean"], t["alpha_deg"], delta=1.0)
+            big = [b for b in st["vs_gamma"] if b["gamma"] >= 4]
+            self.assertTrue(big)
+            for b in big:
+                self.assertAlmostEqual(b["alpha_deg"], t["alpha_deg"], delta=1.5, msg=b)
+
+    def test_gravity_ratio(self):
+        gr = self.res["series"]["gravity_ratio"]
+        self.assertEqual(len(gr["pairs"]), 1)
+        self.assertAlmostEqual(gr["pairs"][0]["ratio"], 1.2, delta=0.015)
+
+    def test_report_and_figures(self):
+        with open(os.path.join(self.out, "report.md")) as f:
+            md = f.read()
+        self.assertIn("units of the largest grain radius R_max", md)
+        figs = self.fig_res["figures"]
+        self.assertEqual(self.fig_res["runs"], [self.r0])       # the same numbers either way
+        names = list(figs["runs"]["nog"].values())
+        self.assertEqual(len(figs["runs"]["nog"]), 7)
+        for n in names:
+            p = os.path.join(self.out, "figures", n)
+            self.assertGreater(os.path.getsize(p), 10000, p)
+            self.assertIn(f"(figures/{n})", md)
+        self.assertIn(f"{self.r0['top']['W_top']:.4g}", md)
+
+
+class Series(unittest.TestCase):
+    """W_top = c H^(2/3) across heights; with gravity W_top / 1.2 at two of them."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        d = cls.tmp.name
+        c = 6.0 / 25.6 ** (2 / 3)
+        files = []
+        for i, H in enumerate((12.0, 18.0, 25.6, 36.0)):
+            files.append(os.path.join(d, f"nog_H{H:g}.h5"))
+            sb_synthetic.write_run(files[-1], H=H, W_top=c * H ** (2 / 3), n_windows=2, seed=20 + i)
+        for i, H in enumerate((18.0, 36.0)):
+            files.append(os.path.join(d, f"grav_H{H:g}.h5"))
+            sb_synthetic.write_run(files[-1], H=H, W_top=c * H ** (2 / 3) / 1.2, gravity=True,
+                                   n_windows=2, seed=30 + i)
+        cls.out = os.path.join(d, "out")
+        analyze(*files, "-o", cls.out, "--figures", "series")
+        cls.res = results(cls.out)
+        # a width that is a power law in z, not a quarter circle
+        cls.pw = os.path.join(d, "power.h5")
+        sb_synthetic.write_run(cls.pw, W_top=6.0, width_power=0.4, n_windows=1, seed=40)
+        cls.out_pw = os.path.join(d, "out_pw")
+        analyze(cls.pw, "-o", cls.out_pw, "--figures", "none")
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_slope_two_thirds(self):
+        f = self.res["series"]["fits"]
+        self.assertAlmostEqual(f["no_gravity"]["slope"], 2 / 3, delta=0.01)
+        self.assertEqual(f["no_gravity"]["n"], 4)
+        self.assertAlmostEqual(f["gravity"]["slope"], 2 / 3, delta=0.02)
+
+    def test_gravity_ratio(self):
+        gr = self.res["series"]["gravity_ratio"]
+        self.assertEqual(sorted(p["H"] for p in gr["pairs"]), [18.0, 36.0])
+        self.assertAlmostEqual(gr["mean_ratio"], 1.2, delta=0.015)
+        self.assertAlmostEqual(gr["ratio_fixed_slope_2_3"], 1.2, delta=0.02)
+
+    def test_series_figures(self):
+        figs = self.res["figures"]
+        self.assertEqual(figs["runs"], {})
+        self.assertEqual(len(figs["series"]), 2)
+        for n in figs["series"].values():
+            self.assertGreater(os.path.getsize(os.path.join(self.out, "figures", n)), 10000)
+
+    def test_power_law_width_is_not_a_circle(self):
+        top = results(self.out_pw)["runs"][0]["top"]
+        z = np.arange(0.5, 25.6, 1.0)          # the occupied heights; the top one is 25.5
+        s = z / 25.6
+        want = math.sqrt(np.mean((s ** 0.4 / s[-1] ** 0.4 - np.sqrt(1 - (1 - s) ** 2)) ** 2))
+        self.assertGreater(want, 0.05)
+        self.assertLess(abs(top["qc_rms"] / want - 1), 0.1, (top["qc_rms"], want))
+
+
+class Errors(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        cls.d = cls.tmp.name
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def path(self, name):
+        return os.path.join(self.d, name)
+
+    def fails(self, msg, *args):
+        p = analyze(*args, "-o", self.path("out"), "--figures", "none", expect=2)
+        self.assertIn("sb-analyze: error:", p.stderr)
+        self.assertIn(msg, p.stderr)
+
+    def test_missing_file(self):
+        self.fails("no such file", self.path("absent.h5"))
+
+    def test_not_hdf5(self):
+        with open(self.path("text.h5"), "w") as f:
+            f.write("not hdf5\n")
+        self.fails("not a readable HDF5 file", self.path("text.h5"))
+
+    def test_no_fields(self):
+        sb_synthetic.write_run(self.path("nofields.h5"), with_fields=False)
+        self.fails("no /fields group", self.path("nofields.h5"))
+
+    def test_no_windows(self):
+        sb_synthetic.write_run(self.path("nowin.h5"), with_windows=False)
+        self.fails("no window_<k> groups", self.path("nowin.h5"))
+
+    def test_missing_attribute(self):
+        sb_synthetic.write_run(self.path("noattr.h5"), n_windows=1)
+        with h5py.File(self.path("noattr.h5"), "a") as h:
+            del h["fields"].attrs["v_shear"]
+        self.fails("lacks the attribute(s) v_shear", self.path("noattr.h5"))
+
+    def test_incomplete_refused_or_warned(self):
+        p = self.path("incomplete.h5")
+        sb_synthetic.write_run(p, complete=0, n_windows=1)
+        self.fails("complete != 1", p)
+        ok = analyze(p, "--allow-incomplete", "-o", self.path("out_inc"), "--figures", "none")
+        self.assertIn("warning", ok.stderr)
+        self.assertFalse(results(self.path("out_inc"))["runs"][0]["complete"])
+
+    def test_window_selection(self):
+        p = self.path("sel.h5")
+        sb_synthetic.write_run(p, n_windows=4)
+        self.fails("no window_42", p, "--windows", "42")
+        analyze(p, "--windows", "1,3", "-o", self.path("out_sel"), "--figures", "none")
+        r = results(self.path("out_sel"))["runs"][0]
+        self.assertEqual(r["windows_used"], ["window_1", "window_3"])
+        self.assertEqual(r["lambda_range"], [120.0, 180.0])
+        analyze(p, "--windows", "last", "-o", self.path("out_last"), "--figures", "none")
+        self.assertEqual(results(self.path("out_last"))["runs"][0]["windows_used"], ["window_3"])
+
+    def test_tension_positive_stress_is_flipped(self):
+        p = self.path("tension.h5")
+        sb_synthetic.write_run(p, n_windows=1, sigma_sign=-1.0)
+        ok = analyze(p, "-o", self.path("out_t"), "--figures", "none")
+        self.assertIn("tension-positive", ok.stderr)
+        r = results(self.path("out_t"))["runs"][0]
+        self.assertTrue(r["sigma_sign_flipped"])
+        self.assertLess(abs(r["sigma_zz"]["mean"] / 500.0 - 1), 2e-3)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)

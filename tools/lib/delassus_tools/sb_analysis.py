@@ -1,0 +1,134 @@
+"""Runs the split-bottom analysis of one run and of a set of runs: collects the numbers (for
+results.json / report.md) and the arrays the figures need."""
+import math
+
+import numpy as np
+
+from . import sb_fit
+from .sb_fields import merge_windows
+
+
+def _f(v):
+    """JSON-safe float (nan/inf -> None)."""
+    if v is None:
+        return None
+    v = float(v)
+    return v if math.isfinite(v) else None
+
+
+def clean(obj):
+    """Recursively turns numpy scalars/arrays into JSON-safe Python values."""
+    if isinstance(obj, dict):
+        return {k: clean(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [clean(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return clean(obj.tolist())
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return _f(obj)
+    return obj
+
+
+def _timeseries_summary(run, lam0, lam1):
+    ts = run.timeseries
+    out = {}
+    if "lambda" in ts and len(ts["lambda"]):
+        lam = ts["lambda"]
+        out["steps"] = int(len(lam))
+        out["lambda_final"] = float(lam[-1])
+        sel = (lam >= lam0) & (lam <= lam1)
+        for k in ("piston_z", "packing_fraction", "coordination", "fc_iterations", "fc_residual",
+                  "n_contacts"):
+            if k in ts and len(ts[k]) == len(lam) and sel.any():
+                v = ts[k][sel]
+                out[k + "_mean"] = float(np.mean(v))
+                out[k + "_max"] = float(np.max(v))
+        if "piston_z_mean" in out:
+            out["H_piston"] = out.pop("piston_z_mean") / run.r_max   # R_max units
+            out.pop("piston_z_max", None)
+    return out
+
+
+def analyze_window(run, win, opts):
+    prof = sb_fit.profile_fits(run.x, run.z, win, opts)
+    top = sb_fit.top_width(run.z, run.H, prof)
+    orth = sb_fit.orthogonal(win, opts, run.x, run.z)
+    ok = prof["ok"]
+    xc_dev = (float(np.max(np.abs(prof["xc"][ok] - 0.5 * run.lx))) if ok.any() else math.nan)
+    return prof, top, orth, xc_dev
+
+
+def analyze_run(run, opts):
+    """All numbers of one run (the merged selected windows are the headline field)."""
+    merged = merge_windows(run.windows, name="merged")
+    prof, top, orth, xc_dev = analyze_window(run, merged, opts)
+    ok = prof["ok"]
+    windows = []
+    for w in run.windows:
+        _, t, o, xd = analyze_window(run, w, opts)
+        windows.append(dict(name=w.name, lambda_begin=w.lambda_begin, lambda_end=w.lambda_end,
+                            W_top=t["W_top"] if t else None,
+                            W_top_err=t["W_top_err"] if t else None,
+                            qc_rms=t["qc_rms"] if t else None,
+                            xc_max_dev=xd, ortho_max=o["max"], ortho_rms=o["rms"]))
+    fall = sb_fit.orthogonal_fall(run.windows, opts, run.x, run.z, merge_windows)
+    szz = sb_fit.sigma_zz_profile(run.x, run.z, merged, run.lx, run.H, opts, run.r_max, run.g,
+                                  run.gravity, run.density, run.pressure, run.ly)
+    maps, sel = sb_fit.stress_axes(run.x, run.z, merged, opts, prof["fill"])
+    stress = sb_fit.stress_summary(maps, sel, merged.mass, opts.gamma_min)
+    cm = sb_fit.cell_mask(merged.mass, opts.mass_frac) & (prof["fill"][:, None] >= opts.sigma_row_fill)
+    stress["vs_gamma"] = sb_fit.stress_vs_gamma(maps, cm)
+
+    heights = [dict(z=run.z[i], z_over_H=run.z[i] / run.H, fill=prof["fill"][i], n=prof["n"][i],
+                    used=prof["ok"][i], xc=prof["xc"][i], xc_err=prof["xc_err"][i],
+                    W=prof["W"][i], W_err=prof["W_err"][i], W_moment=prof["W_moment"][i],
+                    W_moment_raw=prof["W_moment_raw"][i],
+                    dev_max=prof["dev_max"][i], dev_rms=prof["dev_rms"][i])
+               for i in range(len(run.z)) if np.isfinite(prof["W"][i])]
+    dev_all = prof["dev_max"][ok]
+    numbers = dict(
+        path=run.path, label=run.label, complete=run.complete, notes=run.notes,
+        sigma_sign_flipped=run.sigma_sign_flipped,
+        parameters=dict(lx=run.lx, ly=run.ly, H=run.H, r_max_m=run.r_max, v_shear_m_per_s=run.v_shear,
+                        gravity=run.gravity, pressure_Pa=run.pressure, density=run.density,
+                        nx=len(run.x), nz=len(run.z),
+                        dx=float(np.median(np.diff(run.x))) if len(run.x) > 1 else None,
+                        dz=float(np.median(np.diff(run.z))) if len(run.z) > 1 else None),
+        windows_used=[w.name for w in run.windows],
+        lambda_range=[merged.lambda_begin, merged.lambda_end],
+        timeseries=_timeseries_summary(run, merged.lambda_begin, merged.lambda_end),
+        top=top,
+        xc=dict(max_abs_dev_from_lx_half=xc_dev,
+                mean_dev=(float(np.mean(prof["xc"][ok] - 0.5 * run.lx)) if ok.any() else None)),
+        deviation=dict(max_abs_over_v_shear=(float(np.max(dev_all)) if dev_all.size else None),
+                       top_layer_max=(prof["dev_max"][top["index_top"]] if top else None),
+                       top_layer_rms=(prof["dev_rms"][top["index_top"]] if top else None)),
+        orthogonal=dict(merged=orth, fall=fall),
+        sigma_zz={k: v for k, v in szz.items() if k not in ("z", "sigma_zz", "used")},
+        stress=stress,
+        heights=heights,
+        windows=windows,
+    )
+    arrays = dict(merged=merged, last=run.windows[-1], prof=prof, szz=szz, maps=maps, sel=sel)
+    return clean(numbers), arrays
+
+
+def analyze_series(results, h_match):
+    """W_top against H for several runs (per gravity group) and the gravity ratio."""
+    pts = []
+    for r in results:
+        t = r["top"]
+        if t and t.get("W_top"):
+            pts.append(dict(label=r["label"], H=r["parameters"]["H"], W_top=t["W_top"],
+                            W_top_err=t["W_top_err"] or 0.0, gravity=r["parameters"]["gravity"]))
+    out = dict(points=pts, fits={})
+    for grav, name in ((False, "no_gravity"), (True, "gravity")):
+        grp = [p for p in pts if p["gravity"] == grav]
+        f = sb_fit.power_law([p["H"] for p in grp], [p["W_top"] for p in grp]) if grp else None
+        out["fits"][name] = f
+    out["gravity_ratio"] = sb_fit.gravity_ratio(pts, h_match)
+    return clean(out)

@@ -1,0 +1,330 @@
+"""PNG figures of the split-bottom analysis, in the manner of the paper's figures 2-9.
+Lengths in R_max, velocities in v_shear, stresses in Pa."""
+import math
+import os
+
+import matplotlib
+import matplotlib.ticker
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from . import sb_fit  # noqa: E402
+
+plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 8,
+                     "figure.dpi": 110, "savefig.bbox": "tight"})
+
+
+def _save(fig, outdir, name):
+    path = os.path.join(outdir, name)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
+
+
+def _occupied(run, win, opts):
+    return sb_fit.cell_mask(win.mass, opts.mass_frac)
+
+
+def _ortho_panel(ax, fig, run, win, opts, title):
+    cm = _occupied(run, win, opts)
+    vx = np.where(cm, win.v[..., 0], np.nan)
+    vz = np.where(cm, win.v[..., 2], np.nan)
+    mag = np.hypot(vx, vz)
+    X, Z = np.meshgrid(run.x, run.z)
+    pc = ax.pcolormesh(run.x, run.z, mag, shading="nearest", cmap="viridis")
+    step = max(1, len(run.x) // 40)
+    sl = (slice(None, None, step), slice(None, None, step))
+    ax.quiver(X[sl], Z[sl], vx[sl], vz[sl], color="w", pivot="mid", scale_units="xy",
+              angles="xy", scale=np.nanmax(mag) / (1.5 * step * np.median(np.diff(run.x)))
+              if np.nanmax(mag) > 0 else 1.0, width=0.003)
+    fig.colorbar(pc, ax=ax, label=r"$|(v_x, v_z)|\,/\,v_\mathrm{shear}$")
+    ax.set_title(title)
+    ax.set_xlabel(r"$x$ [$R_\mathrm{max}$]")
+    ax.set_ylabel(r"$z$ [$R_\mathrm{max}$]")
+    ax.set_aspect("equal")
+
+
+def fig_velocity(run, num, arr, opts, outdir):
+    merged, last, prof = arr["merged"], arr["last"], arr["prof"]
+    fig, axs = plt.subplots(3, 1, figsize=(7.0, 8.2), constrained_layout=True)
+    cm = _occupied(run, merged, opts)
+    pc = axs[0].pcolormesh(run.x, run.z, np.where(cm, merged.v[..., 1], np.nan), shading="nearest",
+                           cmap="RdBu_r", vmin=-1, vmax=1)
+    fig.colorbar(pc, ax=axs[0], label=r"$v_y\,/\,v_\mathrm{shear}$")
+    ok = prof["ok"]
+    axs[0].plot(prof["xc"][ok], run.z[ok], "k-", lw=1.2, label=r"$x_c(z)$ (erf fit)")
+    axs[0].plot(prof["xc"][ok] - prof["W"][ok], run.z[ok], "k--", lw=0.8, label=r"$x_c \pm W$")
+    axs[0].plot(prof["xc"][ok] + prof["W"][ok], run.z[ok], "k--", lw=0.8)
+    axs[0].axvline(0.5 * run.lx, color="0.5", lw=0.6, ls=":", label=r"$L_x/2$")
+    axs[0].legend(loc="upper right", framealpha=0.8)
+    axs[0].set_title(f"{run.label}: shear velocity, λ = {merged.lambda_begin:g}–{merged.lambda_end:g}")
+    axs[0].set_xlabel(r"$x$ [$R_\mathrm{max}$]")
+    axs[0].set_ylabel(r"$z$ [$R_\mathrm{max}$]")
+    axs[0].set_aspect("equal")
+    _ortho_panel(axs[1], fig, run, last, opts,
+                 f"orthogonal velocity, one window ({last.name}, Δλ = {last.dlambda:g})")
+    _ortho_panel(axs[2], fig, run, merged, opts,
+                 f"orthogonal velocity, {len(run.windows)} window(s) merged (Δλ = {merged.dlambda:g})")
+    return _save(fig, outdir, f"{run.label}_velocity.png")
+
+
+def _profile_heights(run, prof, k=4):
+    ok = np.flatnonzero(prof["ok"])
+    if ok.size == 0:
+        return []
+    picks = sorted({int(ok[min(len(ok) - 1, int(round(q * (len(ok) - 1))))])
+                    for q in np.linspace(0.1, 1.0, k)})
+    return picks
+
+
+def fig_profiles(run, num, arr, opts, outdir):
+    merged, prof = arr["merged"], arr["prof"]
+    cm = _occupied(run, merged, opts)
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
+    xf = np.linspace(run.x[0], run.x[-1], 400)
+    for c, iz in enumerate(_profile_heights(run, prof)):
+        col = f"C{c}"
+        m = cm[iz]
+        ax.plot(run.x[m], merged.v[iz, m, 1], "o", ms=3, color=col, mfc="none",
+                label=f"z = {run.z[iz]:.1f} (z/H = {run.z[iz] / run.H:.2f})")
+        ax.plot(xf, sb_fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", color=col, lw=1,
+                label=f"erf fit: $x_c$ = {prof['xc'][iz]:.2f}, W = {prof['W'][iz]:.2f}")
+    if num["top"]:
+        half = 5.0 * num["top"]["W_top"]
+        ax.set_xlim(max(run.x[0] - 0.5, 0.5 * run.lx - half), min(run.x[-1] + 0.5, 0.5 * run.lx + half))
+    ax.set_xlabel(r"$x$ [$R_\mathrm{max}$]")
+    ax.set_ylabel(r"$v_y\,/\,v_\mathrm{shear}$")
+    ax.set_title(f"{run.label}: velocity profiles and erf fits")
+    ax.legend(ncol=1, loc="upper left", fontsize=7)
+    ax.grid(alpha=0.3)
+    return _save(fig, outdir, f"{run.label}_profiles.png")
+
+
+def fig_deviation(run, num, arr, opts, outdir):
+    prof, top = arr["prof"], num["top"]
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    if top:
+        Wt = top["W_top"]
+        for iz in np.flatnonzero(prof["ok"]):
+            m = np.isfinite(prof["dev"][iz])
+            ax.plot((run.x[m] - prof["xc"][iz]) / Wt, prof["dev"][iz, m], ".", color="0.75", ms=2,
+                    label="all heights used" if iz == np.flatnonzero(prof["ok"])[0] else None)
+        it = top["index_top"]
+        m = np.isfinite(prof["dev"][it])
+        ax.plot((run.x[m] - prof["xc"][it]) / Wt, prof["dev"][it, m], "o-", ms=3, color="C3", lw=0.8,
+                label=f"top layer z = {run.z[it]:.1f}: max |Δ| = {prof['dev_max'][it]:.3f} $v_s$")
+    ax.axhline(0, color="k", lw=0.6)
+    ax.set_xlabel(r"$(x - x_c)\,/\,W_\mathrm{top}$")
+    ax.set_ylabel(r"$\Delta\,/\,v_\mathrm{shear}$ (data − erf fit)")
+    ax.set_title(f"{run.label}: deviation from the erf fit")
+    ax.legend(loc="upper right")
+    ax.grid(alpha=0.3)
+    return _save(fig, outdir, f"{run.label}_deviation.png")
+
+
+def fig_width(run, num, arr, opts, outdir):
+    prof, top = arr["prof"], num["top"]
+    fig, axs = plt.subplots(1, 2, figsize=(8.0, 3.6), constrained_layout=True)
+    s = np.linspace(0, 1, 200)
+    axs[0].plot(s, sb_fit.quarter_circle(s), "k-", lw=1, label=r"quarter circle $\sqrt{1-(1-z/H)^2}$")
+    ok = prof["ok"]
+    if top:
+        Wt, Wm = top["W_top"], top["W_top_moment"]
+        axs[0].errorbar(run.z[ok] / run.H, prof["W"][ok] / Wt, yerr=prof["W_err"][ok] / Wt, fmt="o",
+                        ms=3, mfc="none", color="C0",
+                        label=f"erf fit, $W_{{top}}$ = {Wt:.2f} (rms dev {top['qc_rms']:.3f})")
+        if Wm:
+            axs[0].plot(run.z[ok] / run.H, prof["W_moment"][ok] / Wm, "s", ms=3, color="C1", mfc="none",
+                        label=f"2nd moment, $W_{{top}}$ = {Wm:.2f}")
+    axs[0].set_xlabel(r"$z\,/\,H$")
+    axs[0].set_ylabel(r"$W(z)\,/\,W_\mathrm{top}$")
+    axs[0].set_xlim(0, 1.05)
+    axs[0].set_ylim(0, 1.15)
+    axs[0].legend(loc="lower right")
+    axs[0].grid(alpha=0.3)
+    axs[0].set_title(f"{run.label}: width of the shear zone, H = {run.H:.1f}")
+    axs[1].errorbar(prof["xc"][ok] - 0.5 * run.lx, run.z[ok], xerr=prof["xc_err"][ok], fmt="o", ms=3,
+                    mfc="none", label=r"$x_c(z) - L_x/2$")
+    axs[1].axvline(0, color="k", lw=0.6)
+    axs[1].axvspan(-1, 1, color="0.9", label=r"$\pm R_\mathrm{max}$")
+    axs[1].set_xlabel(r"$x_c - L_x/2$ [$R_\mathrm{max}$]")
+    axs[1].set_ylabel(r"$z$ [$R_\mathrm{max}$]")
+    axs[1].legend(loc="upper right")
+    axs[1].set_title("shear centre")
+    return _save(fig, outdir, f"{run.label}_width.png")
+
+
+def fig_orthogonal_fall(run, num, arr, opts, outdir):
+    fall = num["orthogonal"]["fall"]
+    fig, ax = plt.subplots(figsize=(5.0, 3.6))
+    win = num["windows"]
+    ax.plot([w["lambda_end"] - w["lambda_begin"] for w in win], [w["ortho_max"] for w in win], ".",
+            color="0.6", label="single windows")
+    g = [r for r in fall["groups"] if r["max_mean"]]
+    if g:
+        ax.errorbar([r["dlambda"] for r in g], [r["max_mean"] for r in g],
+                    yerr=[r["max_std"] or 0 for r in g], fmt="o-", color="C0",
+                    label="windows merged in groups of 1, 2, 4, ...")
+        d0, m0 = g[0]["dlambda"], g[0]["max_mean"]
+        dd = np.array([d0, g[-1]["dlambda"]])
+        if dd[1] > dd[0]:
+            ax.plot(dd, m0 * (dd / d0) ** -0.5, "k--", lw=0.8, label=r"slope $-1/2$ (noise)")
+    sl = fall.get("loglog")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"averaging window $\Delta\lambda$")
+    ax.set_ylabel(r"max $|(v_x, v_z)|\,/\,v_\mathrm{shear}$")
+    ax.set_title(f"{run.label}: orthogonal velocity" +
+                 (f" (fitted slope {sl['slope']:.2f})" if sl and sl.get("slope") is not None else ""))
+    ax.legend(loc="lower left")
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, outdir, f"{run.label}_orthogonal_fall.png")
+
+
+def fig_sigma_zz(run, num, arr, opts, outdir):
+    szz = arr["szz"]
+    fig, ax = plt.subplots(figsize=(5.0, 3.8))
+    depth = run.H - szz["z"]
+    m = np.isfinite(szz["sigma_zz"])
+    u = szz["used"]
+    ax.plot(depth[m & ~u], szz["sigma_zz"][m & ~u], "x", color="0.5", label="not used in the fit")
+    ax.plot(depth[u], szz["sigma_zz"][u], "o", mfc="none" if not run.gravity else "C0", color="C0",
+            label=("gravity" if run.gravity else "no gravity") + r": $\sigma_{zz}$ at $x = L_x/2$")
+    f = szz.get("fit")
+    if f:
+        zz = np.linspace(0, run.H, 50)
+        ax.plot(run.H - zz, f["intercept"] + f["slope"] * zz, "k-", lw=1,
+                label=f"linear fit: {num['sigma_zz']['slope_Pa_per_m']:.4g} Pa/m")
+    ax.axhline(run.pressure, color="C3", ls=":", lw=1, label=f"piston pressure {run.pressure:g} Pa")
+    ax.set_xlabel(r"depth $H - z$ [$R_\mathrm{max}$]")
+    ax.set_ylabel(r"$\sigma_{zz}$ [Pa]")
+    ax.set_ylim(bottom=0)
+    ax.set_title(f"{run.label}: vertical stress at the symmetry plane")
+    ax.legend(loc="best")
+    ax.grid(alpha=0.3)
+    return _save(fig, outdir, f"{run.label}_sigma_zz.png")
+
+
+def fig_stress(run, num, arr, opts, outdir):
+    maps, sel = arr["maps"], arr["sel"]
+    cm = _occupied(run, arr["merged"], opts) & (arr["prof"]["fill"][:, None] >= opts.sigma_row_fill)
+    fig = plt.figure(figsize=(7.0, 8.6), constrained_layout=True)
+    gs = fig.add_gridspec(3, 1)
+    ax0, ax1, ax2 = (fig.add_subplot(gs[i]) for i in range(3))
+    r = np.where(cm, maps["ratio_vu"], np.nan)
+    pc = ax0.pcolormesh(run.x, run.z, r, shading="nearest", cmap="viridis",
+                        vmin=np.nanpercentile(r, 2) if np.isfinite(r).any() else 0,
+                        vmax=np.nanpercentile(r, 98) if np.isfinite(r).any() else 1)
+    fig.colorbar(pc, ax=ax0, label=r"$\sigma_{v'v'}/\sigma_{u'u'}$")
+    ax0.contour(run.x, run.z, np.where(cm, maps["gamma"], np.nan), levels=[opts.gamma_min],
+                colors="w", linewidths=0.8)
+    ax0.set_title(f"{run.label}: principal stress ratio (white: γ = {opts.gamma_min:g})")
+    a = np.where(cm, maps["alpha_deg"], np.nan)
+    pc = ax1.pcolormesh(run.x, run.z, a, shading="nearest", cmap="RdBu_r", vmin=-45, vmax=45)
+    fig.colorbar(pc, ax=ax1, label=r"$\alpha$ [deg]")
+    ax1.contour(run.x, run.z, np.where(cm, maps["gamma"], np.nan), levels=[opts.gamma_min],
+                colors="k", linewidths=0.8)
+    ax1.set_title("angle between stress and strain-rate axes")
+    for ax in (ax0, ax1):
+        ax.set_xlabel(r"$x$ [$R_\mathrm{max}$]")
+        ax.set_ylabel(r"$z$ [$R_\mathrm{max}$]")
+        ax.set_aspect("equal")
+    g = maps["gamma"]
+    m = cm & np.isfinite(g) & (g > 0) & np.isfinite(maps["ratio_vu"])
+    ax2.semilogx(g[m], maps["ratio_yu"][m], "+", color="C2", ms=3, alpha=0.4,
+                 label=r"$\sigma_{yy}/\sigma_{u'u'}$")
+    ax2.semilogx(g[m], maps["ratio_vu"][m], "o", color="C0", ms=2, mfc="none", alpha=0.4,
+                 label=r"$\sigma_{v'v'}/\sigma_{u'u'}$")
+    bins = num["stress"].get("vs_gamma", [])
+    if bins:
+        gb = [b["gamma"] for b in bins]
+        ax2.semilogx(gb, [b["ratio_vu"] for b in bins], "-", color="C0", lw=1.5, label="median per octave")
+        ax2.semilogx(gb, [b["ratio_yu"] for b in bins], "-", color="C2", lw=1.5)
+    ax2.axvline(opts.gamma_min, color="0.5", ls=":", lw=0.8)
+    ax2.set_xlabel(r"local shear strain $\gamma$")
+    ax2.set_ylabel("stress ratio")
+    lo, hi = (np.nanpercentile(maps["ratio_vu"][m], [1, 99]) if m.any() else (0.5, 1.5))
+    lo2, hi2 = (np.nanpercentile(maps["ratio_yu"][m], [1, 99]) if m.any() else (0.5, 1.5))
+    ax2.set_ylim(min(lo, lo2) - 0.05, max(hi, hi2) + 0.05)
+    axb = ax2.twinx()
+    axb.semilogx(g[m], maps["alpha_deg"][m], "^", color="C3", ms=2, alpha=0.3, label=r"$\alpha$")
+    if bins:
+        axb.semilogx(gb, [b["alpha_deg"] for b in bins], "-", color="C3", lw=1.5)
+    axb.set_ylabel(r"$\alpha$ [deg]", color="C3")
+    axb.set_ylim(-45, 45)
+    h1, l1 = ax2.get_legend_handles_labels()
+    h2, l2 = axb.get_legend_handles_labels()
+    ax2.legend(h1 + h2, l1 + l2, loc="lower right", ncol=2)
+    ax2.set_title("stress ratios and α against the local shear strain (cf. the paper's Fig. 7)")
+    ax2.grid(alpha=0.3, which="both")
+    return _save(fig, outdir, f"{run.label}_stress.png")
+
+
+RUN_FIGURES = (("velocity field", fig_velocity), ("profiles", fig_profiles),
+               ("deviation", fig_deviation), ("width", fig_width),
+               ("orthogonal velocity", fig_orthogonal_fall), ("sigma_zz", fig_sigma_zz),
+               ("stress", fig_stress))
+
+
+def run_figures(run, num, arr, opts, outdir):
+    return {name: os.path.basename(f(run, num, arr, opts, outdir)) for name, f in RUN_FIGURES}
+
+
+def fig_series_wtop(series, outdir):
+    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+    for grav, name, mk in ((False, "no_gravity", "o"), (True, "gravity", "s")):
+        pts = [p for p in series["points"] if p["gravity"] == grav]
+        if not pts:
+            continue
+        H = np.array([p["H"] for p in pts])
+        W = np.array([p["W_top"] for p in pts])
+        col = "C1" if grav else "C0"
+        ax.errorbar(H, W, yerr=[p["W_top_err"] for p in pts], fmt=mk, color=col,
+                    mfc="none" if not grav else col, label="with gravity" if grav else "no gravity")
+        f = series["fits"].get(name)
+        if f:
+            hh = np.geomspace(H.min(), H.max(), 20)
+            sl = f["slope"]
+            err = f"{f['slope_err']:.2f}" if f.get("slope_err") is not None else "n/a"
+            ax.plot(hh, f["prefactor"] * hh ** sl, "-", color=col, lw=1,
+                    label=f"fit: slope {sl:.2f} ± {err}")
+        c = math.exp(np.mean(np.log(W) - 2.0 / 3.0 * np.log(H)))   # a guide, not a fit
+        hh = np.geomspace(H.min() / 1.15, H.max() * 1.15, 20)
+        ax.plot(hh, c * hh ** (2.0 / 3.0), ":", color=col, lw=1,
+                label="slope 2/3 (paper), through these points")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        axis.set_minor_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    ax.set_xlabel(r"filling height $H$ [$R_\mathrm{max}$]")
+    ax.set_ylabel(r"$W_\mathrm{top}$ [$R_\mathrm{max}$]")
+    ax.set_title("top width of the shear zone (cf. the paper's Fig. 9)")
+    ax.legend(loc="upper left")
+    ax.grid(alpha=0.3, which="both")
+    return os.path.basename(_save(fig, outdir, "series_wtop_H.png"))
+
+
+def fig_series_collapse(items, outdir):
+    """items: [(run, numbers, arrays)] -- W(z)/W_top against z/H for all runs."""
+    fig, axs = plt.subplots(1, 2, figsize=(8.0, 3.6), sharey=True, constrained_layout=True)
+    s = np.linspace(0, 1, 200)
+    for ax, grav in zip(axs, (False, True)):
+        ax.plot(s, sb_fit.quarter_circle(s), "k-", lw=1, label="quarter circle")
+        for i, (run, num, arr) in enumerate(x for x in items if x[0].gravity == grav):
+            t, prof = num["top"], arr["prof"]
+            if not t:
+                continue
+            ok = prof["ok"]
+            ax.plot(run.z[ok] / run.H, prof["W"][ok] / t["W_top"], "o", ms=3, mfc="none",
+                    color=f"C{i}", label=f"{run.label} (H = {run.H:.1f})")
+        ax.set_xlabel(r"$z\,/\,H$")
+        ax.set_title("with gravity" if grav else "no gravity")
+        ax.set_xlim(0, 1.05)
+        ax.legend(loc="lower right", fontsize=7)
+        ax.grid(alpha=0.3)
+    axs[0].set_ylabel(r"$W(z)\,/\,W_\mathrm{top}$")
+    axs[0].set_ylim(0, 1.15)
+    return os.path.basename(_save(fig, outdir, "series_width_collapse.png"))

@@ -1,0 +1,213 @@
+"""report.md and results.json of the split-bottom analysis."""
+import json
+import os
+
+UNITS = ("Lengths are in units of the largest grain radius R_max (x, z, W, H, L_x), velocities in "
+         "units of v_shear, stresses in Pa, time as the shear displacement "
+         "λ = 2 v_shear t / R_max.")
+
+DEFINITIONS = {
+    "W": "erf fit at each height: v_y(x) = v_shear erf((x - x_c)/(sqrt(2) W)), x_c and W free "
+         "(scipy curve_fit; ± is the fit's standard error).",
+    "W_moment": "sqrt of the second moment, about its mean, of the shear rate dv_y/dx "
+                "(central differences on the grid), summed over |x - <x>| <= moment_window W "
+                "(iterated; 0 = the whole row), with the dx^2/3 that central differences add to "
+                "W^2 removed (W_moment_raw in results.json keeps it).",
+    "W_top": "the erf-fit W at the highest height whose row holds at least row_fill of a median "
+             "row's mass, whose v_y spans -v_shear/2..+v_shear/2, with W >= dx/2 and "
+             "sigma_W/W <= max_rel_err.",
+    "used heights": "heights satisfying the W_top conditions; they enter the quarter-circle "
+                    "r.m.s. and max |x_c - L_x/2|.",
+    "qc_rms": "r.m.s. over used heights of W(z)/W_top - sqrt(1 - (1 - z/H)^2) (paper Eq. (circle)).",
+    "W_top_circle_fit": "one-parameter least-squares amplitude of the quarter circle through all "
+                        "used W(z); qc_rms_circle_fit is the r.m.s. relative to it.",
+    "Delta": "data - erf fit per cell, in units of v_shear.",
+    "orthogonal": "|(v_x, v_z)|/v_shear over cells with mass >= mass_frac x the median cell; the "
+                  "fall merges consecutive windows in groups of 1, 2, 4, ... (mass and Δλ "
+                  "weighted) and reports the mean over groups of the maximum.",
+    "sigma_zz": "mean of sigma_zz over the columns with |x - L_x/2| <= central_width, linear fit "
+                "over rows with at least sigma_row_fill of a median row's mass (compression "
+                "positive; with gravity rho_bulk = -(d sigma_zz/dz)/g).",
+    "stress axes": "paper section 'Stresses': u along grad v_y in the (x,z) plane (strain-rate "
+                   "frame, paper Eqs. 1-2); u' from sigma_yv' = 0, i.e. along (sigma_xy, sigma_zy); "
+                   "alpha = angle from u to u' folded to (-90, 90] deg; ratios sigma_v'v'/sigma_u'u', "
+                   "sigma_yy/sigma_u'u', sigma_u'v'/sigma_u'u' (paper Eq. (eq-stress): 1, 1-ish, 0 "
+                   "in the critical state); gamma = |grad v_y| t (t from the start of shear to the "
+                   "window end); the summary takes cells with gamma >= gamma_min.",
+}
+
+
+def _fmt(v, nd=4):
+    if v is None:
+        return "n/a"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return f"{v:.{nd}g}"
+    return str(v)
+
+
+def _pm(v, e, nd=4):
+    return _fmt(v, nd) + (f" ± {_fmt(e, 2)}" if e is not None else "")
+
+
+def _table(header, rows):
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(_fmt(c) if not isinstance(c, str) else c for c in r) + " |"
+            for r in rows]
+    return "\n".join(out)
+
+
+def _run_section(num, figs):
+    p, t, sz, st = num["parameters"], num["top"], num["sigma_zz"], num["stress"]
+    o = num["orthogonal"]
+    L = [f"## Run `{num['label']}`", "", f"File: `{num['path']}`; windows used: "
+         f"{', '.join(num['windows_used'])} (λ = {_fmt(num['lambda_range'][0])} – "
+         f"{_fmt(num['lambda_range'][1])}).", ""]
+    if not num["complete"]:
+        L += ["**Warning: the file is not marked complete (`complete` != 1).**", ""]
+    for n in num["notes"]:
+        L += [f"**Note:** {n}", ""]
+    L += [_table(["parameter", "value"], [
+        ["L_x [R_max]", p["lx"]], ["L_y [R_max]", p["ly"]], ["H [R_max]", p["H"]],
+        ["R_max [m]", p["r_max_m"]], ["v_shear [m/s]", p["v_shear_m_per_s"]],
+        ["gravity", p["gravity"]], ["piston pressure [Pa]", p["pressure_Pa"]],
+        ["grid nx × nz", f"{p['nx']} × {p['nz']}"], ["dx, dz [R_max]", f"{_fmt(p['dx'])}, {_fmt(p['dz'])}"],
+    ] + [[f"timeseries: {k}", v] for k, v in num["timeseries"].items()]), ""]
+    rows = []
+    if t:
+        rows += [
+            ["W_top (erf fit) [R_max]", _pm(t["W_top"], t["W_top_err"]),
+             f"at z = {_fmt(t['z_top'])} (z/H = {_fmt(t['z_top_over_H'], 3)})"],
+            ["W_top (second moment) [R_max]", _fmt(t["W_top_moment"]), "same height"],
+            ["W_top (quarter-circle amplitude fit) [R_max]", _fmt(t["W_top_circle_fit"]),
+             f"{t['n_heights']} heights"],
+            ["r.m.s. of W/W_top − quarter circle (erf W)", _fmt(t["qc_rms"]), "paper: collapse on the circle"],
+            ["r.m.s. of W/W_top − quarter circle (moment W)", _fmt(t["qc_rms_moment"]), ""],
+            ["r.m.s. relative to the fitted circle", _fmt(t["qc_rms_circle_fit"]), ""]]
+    d = num["deviation"]
+    rows += [
+        ["max over heights of max |x_c − L_x/2| [R_max]", _fmt(num["xc"]["max_abs_dev_from_lx_half"]),
+         "issue: < 1 grain radius"],
+        ["mean x_c − L_x/2 [R_max]", _fmt(num["xc"]["mean_dev"]), ""],
+        ["max |Δ|/v_shear, all used heights", _fmt(d["max_abs_over_v_shear"]), "paper: ≈ 0.02 near the centre"],
+        ["max |Δ|/v_shear, top layer", _fmt(d["top_layer_max"]), ""],
+        ["r.m.s. Δ/v_shear, top layer", _fmt(d["top_layer_rms"]), ""],
+        ["max |(v_x,v_z)|/v_shear, merged windows", _fmt(o["merged"]["max"]),
+         f"at x = {_fmt(o['merged']['x_at_max'])}, z = {_fmt(o['merged']['z_at_max'])}; "
+         "paper: ≈ 1/200 = 0.005 (10^5 grains, Δλ = 60)"],
+        ["mass-weighted r.m.s. |(v_x,v_z)|/v_shear, merged", _fmt(o["merged"]["rms"]), ""],
+        ["log-log slope of max orthogonal velocity vs Δλ",
+         _pm(o["fall"]["loglog"]["slope"], o["fall"]["loglog"]["slope_err"]) if o["fall"]["loglog"] else "n/a",
+         "−1/2 for uncorrelated noise"]]
+    if sz.get("fit"):
+        f = sz["fit"]
+        rows += [
+            ["σ_zz mean at x = L_x/2 [Pa]", _fmt(sz["mean"]), f"piston pressure {_fmt(sz['pressure'])} Pa"],
+            ["σ_zz relative std over z", _fmt(sz["rel_std"]), ""],
+            ["dσ_zz/dz [Pa/m]", _pm(sz["slope_Pa_per_m"], sz["slope_err_Pa_per_m"]),
+             "paper: ≈ 0 without gravity, −ρ_bulk g with gravity"],
+            ["dσ_zz/dz [Pa/R_max], intercept at z = 0 [Pa]",
+             f"{_pm(f['slope'], f['slope_err'])}, {_pm(f['intercept'], f['intercept_err'])}", ""],
+            ["slope × H / mean (relative change over the height)", _fmt(sz["rel_change_over_H"]), ""],
+            ["σ_zz(H) from the fit [Pa]", _fmt(sz["at_H"]), "≈ piston pressure"],
+            ["ρ_bulk from the mass field [kg/m³]", _fmt(sz["rho_bulk_mass_field"]), "cross-check"]]
+        if "rho_bulk_from_slope" in sz:
+            rows += [["ρ_bulk = −slope/g [kg/m³]", _pm(sz["rho_bulk_from_slope"], sz["rho_bulk_from_slope_err"]), ""]]
+        for k in ("packing_fraction_from_slope", "packing_fraction_mass_field"):
+            if k in sz:
+                rows += [[k.replace("_", " "), _fmt(sz[k]), ""]]
+    if st.get("n_cells"):
+        def q(k):
+            v = st[k]
+            return f"{_fmt(v['median'])} [{_fmt(v['q1'], 3)}, {_fmt(v['q3'], 3)}], mass mean {_fmt(v['mass_mean'])}"
+        rows += [
+            [f"σ_v'v'/σ_u'u' (median [quartiles], γ ≥ {_fmt(st['gamma_min'])}, {st['n_cells']} cells)",
+             q("ratio_vu"), "paper: ≈ 0.9"],
+            ["σ_yy/σ_u'u'", q("ratio_yu"), "paper: ≈ 1"],
+            ["α [deg]", q("alpha_deg"), "paper: → 0 for large γ"],
+            ["median |α| [deg]", _fmt(st["abs_alpha_deg_median"]), ""],
+            ["σ_u'v'/σ_u'u'", q("remaining_uv"), "paper: → 0"],
+            ["σ_u'y/σ_u'u' (shear stress ratio)", q("shear_ratio"), ""]]
+    else:
+        rows += [["stress ratios", f"no cell with γ ≥ {_fmt(st['gamma_min'])}", ""]]
+    L += ["### Results", "", _table(["quantity", "value", "note / paper"], rows), ""]
+    L += ["### Per height (merged windows)", "",
+          _table(["z", "z/H", "row fill", "cells", "used", "x_c", "W (erf)", "W (moment)",
+                  "max |Δ|/v_s", "rms Δ/v_s"],
+                 [[h["z"], h["z_over_H"], h["fill"], h["n"], h["used"], _pm(h["xc"], h["xc_err"]),
+                   _pm(h["W"], h["W_err"]), h["W_moment"], h["dev_max"], h["dev_rms"]]
+                  for h in num["heights"]]), ""]
+    L += ["### Per window", "",
+          _table(["window", "λ begin", "λ end", "W_top", "qc rms", "max |x_c − L_x/2|",
+                  "max |(v_x,v_z)|/v_s", "rms |(v_x,v_z)|/v_s"],
+                 [[w["name"], w["lambda_begin"], w["lambda_end"], _pm(w["W_top"], w["W_top_err"]),
+                   w["qc_rms"], w["xc_max_dev"], w["ortho_max"], w["ortho_rms"]]
+                  for w in num["windows"]]), ""]
+    L += ["### Orthogonal velocity against the averaging window", "",
+          _table(["windows per group", "groups", "Δλ", "mean of max |(v_x,v_z)|/v_s", "std"],
+                 [[r["group"], r["n_groups"], r["dlambda"], r["max_mean"], r["max_std"]]
+                  for r in o["fall"]["groups"]]), ""]
+    if st.get("vs_gamma"):
+        L += ["### Stress against the local shear strain γ (medians per octave)", "",
+              _table(["γ range", "cells", "median γ", "σ_v'v'/σ_u'u'", "σ_yy/σ_u'u'", "α [deg]",
+                      "σ_u'v'/σ_u'u'"],
+                     [[f"{_fmt(b['gamma_lo'], 3)}–{_fmt(b['gamma_hi'], 3)}", b["n"], b["gamma"],
+                       b["ratio_vu"], b["ratio_yu"], b["alpha_deg"], b["remaining_uv"]]
+                      for b in st["vs_gamma"]]), ""]
+    if figs:
+        L += ["### Figures", ""]
+        L += [f"![{k}](figures/{v})" for k, v in figs.items()]
+        L += [""]
+    return "\n".join(L)
+
+
+def _series_section(series, figs):
+    L = ["## Several runs: W_top against H", "",
+         _table(["run", "gravity", "H [R_max]", "W_top [R_max]"],
+                [[p["label"], p["gravity"], p["H"], _pm(p["W_top"], p["W_top_err"])]
+                 for p in series["points"]]), ""]
+    rows = []
+    for name, f in series["fits"].items():
+        rows.append([name.replace("_", " "),
+                     _pm(f["slope"], f["slope_err"]) if f else "n/a (fewer than 2 heights)",
+                     _fmt(f["prefactor"]) if f else "n/a", f["n"] if f else 0])
+    L += ["Power law W_top = c H^b (least squares in log-log; paper: b ≈ 2/3):", "",
+          _table(["runs", "slope b", "prefactor c", "runs"], rows), ""]
+    gr = series["gravity_ratio"]
+    if gr["pairs"]:
+        L += ["W_top without / with gravity for runs of equal H (paper: 1.2 ± 0.1):", "",
+              _table(["run (no gravity)", "run (gravity)", "H", "H (gravity)", "ratio"],
+                     [[p["run"], p["run_gravity"], p["H"], p["H_gravity"], _pm(p["ratio"], p["ratio_err"])]
+                      for p in gr["pairs"]]), "",
+              f"Mean ratio: {_fmt(gr.get('mean_ratio'))}.", ""]
+    else:
+        L += ["No pair of runs without/with gravity at equal H.", ""]
+    if "ratio_fixed_slope_2_3" in gr:
+        L += [f"Ratio of the prefactors of fits with the slope fixed at 2/3: "
+              f"{_fmt(gr['ratio_fixed_slope_2_3'])}.", ""]
+    if figs:
+        L += [f"![{k}](figures/{v})" for k, v in figs.items()] + [""]
+    return "\n".join(L)
+
+
+def write(outdir, runs, series, figs, analysis_options, argv):
+    """runs: [numbers]; figs: {'runs': {label: {...}}, 'series': {...}}"""
+    os.makedirs(outdir, exist_ok=True)
+    data = dict(units=UNITS, definitions=DEFINITIONS, analysis_options=analysis_options,
+                command=argv, runs=runs, series=series, figures=figs)
+    with open(os.path.join(outdir, "results.json"), "w") as f:
+        json.dump(data, f, indent=1, allow_nan=False)
+    L = ["# Split-bottom shear-zone analysis", "", UNITS, "",
+         f"Command: `{' '.join(argv)}`", "",
+         "Analysis options: " + ", ".join(f"{k} = {v}" for k, v in analysis_options.items()), "",
+         "## Definitions", ""]
+    L += [f"- **{k}**: {v}" for k, v in DEFINITIONS.items()] + [""]
+    for r in runs:
+        L += [_run_section(r, figs.get("runs", {}).get(r["label"])), ""]
+    if series is not None:
+        L += [_series_section(series, figs.get("series")), ""]
+    with open(os.path.join(outdir, "report.md"), "w") as f:
+        f.write("\n".join(L))
