@@ -11,7 +11,7 @@ namespace delassus {
 // Euclidean projection of z onto K_mu, in place.
 inline void FCProjectCone(PetscReal mu, PetscReal z[3]) {
   const PetscReal zn = z[0], zt = std::hypot(z[1], z[2]);
-  if (zt <= mu * zn) return;                         // inside K
+  if (zn >= 0 && zt <= mu * zn) return;              // inside K (zn >= 0 matters when mu = 0)
   if (mu * zt <= -zn || zt == 0) {                   // inside the polar cone (or zt=0, zn<0)
     z[0] = z[1] = z[2] = 0;
     return;
