@@ -6,7 +6,7 @@ Fields (lengths in R_max, the file in SI):
         (or W_top (z/H)^p with width_power=p);
   (v_x, v_z) = a_k v_shear f(x, z) (cos phi, sin phi) in window k: a vortex of largest magnitude
         exactly a_k v_shear at the cell (x0, z0);
-  sigma = P(z) S / S_zz with S the tensor of the paper's Eq. (eq-stress) in the frame (u', y, v')
+  sigma = P(z) S / S_zz with S the tensor of the paper's Eq. (4) (eq-stress) in the frame (u', y, v')
         turned by alpha from the strain-rate frame (u, y, v) of the exact v_y: sigma_u'u' = 1,
         sigma_yy = ratio_yu, sigma_v'v' = ratio_vu, sigma_u'y = tau; so sigma_zz = P(z) exactly,
         P = pressure (+ rho_bulk g (H - z) with gravity), times (1 + stress_noise xi) per cell;

@@ -31,6 +31,13 @@ def analyze(*args, expect=0):
     return p
 
 
+def summary(title, rows):
+    """Prints recovered against true numbers (visible with ctest -V)."""
+    print(f"\n{title}", file=sys.stderr)
+    for name, got, true in rows:
+        print(f"  {name:42s} recovered {got:12.6g}   true {true:12.6g}", file=sys.stderr)
+
+
 def results(outdir):
     with open(os.path.join(outdir, "results.json")) as f:
         return json.load(f)
@@ -55,6 +62,24 @@ class Recovery(unittest.TestCase):
                 os.path.join(d, "out2"), "--figures", "none")
         cls.res = results(os.path.join(d, "out2"))
         cls.r0, cls.r1 = cls.res["runs"]
+        for r, t, n in ((cls.r0, cls.t0, "no gravity"), (cls.r1, cls.t1, "gravity")):
+            st = r["stress"]
+            summary(f"Recovery, {n}:", [
+                ("W_top [R_max]", r["top"]["W_top"], t["W_top"]),
+                ("W_top, second moment [R_max]", r["top"]["W_top_moment"], t["W_top"]),
+                ("mean x_c - Lx/2 [R_max]", r["xc"]["mean_dev"], t["xc"] - 40.0),
+                ("quarter-circle rms", r["top"]["qc_rms"], 0.0),
+                ("max orthogonal velocity, merged", r["orthogonal"]["merged"]["max"],
+                 abs(t["ortho_amps"].mean())),
+                ("d sigma_zz/dz [Pa/m]", r["sigma_zz"]["slope_Pa_per_m"],
+                 t["sigma_zz_slope_Pa_per_m"]),
+                ("sigma_zz(H) [Pa]", r["sigma_zz"]["at_H"], t["sigma_zz_at_H"]),
+                ("sigma_v'v'/sigma_u'u' (median)", st["ratio_vu"]["median"], t["ratio_vu"]),
+                ("sigma_yy/sigma_u'u' (median)", st["ratio_yu"]["median"], t["ratio_yu"]),
+                ("alpha [deg] (median)", st["alpha_deg"]["median"], t["alpha_deg"])])
+        summary("Recovery, gravity ratio:",
+                [("W_top(no g)/W_top(g)", cls.res["series"]["gravity_ratio"]["pairs"][0]["ratio"],
+                  1.2)])
 
     @classmethod
     def tearDownClass(cls):
@@ -156,7 +181,7 @@ class Recovery(unittest.TestCase):
         figs = self.fig_res["figures"]
         self.assertEqual(self.fig_res["runs"], [self.r0])       # the same numbers either way
         names = list(figs["runs"]["nog"].values())
-        self.assertEqual(len(figs["runs"]["nog"]), 7)
+        self.assertEqual(len(figs["runs"]["nog"]), 8)
         for n in names:
             p = os.path.join(self.out, "figures", n)
             self.assertGreater(os.path.getsize(p), 10000, p)
@@ -183,6 +208,10 @@ class Series(unittest.TestCase):
         cls.out = os.path.join(d, "out")
         analyze(*files, "-o", cls.out, "--figures", "series")
         cls.res = results(cls.out)
+        f, gr = cls.res["series"]["fits"], cls.res["series"]["gravity_ratio"]
+        summary("Series:", [("slope of W_top(H), no gravity", f["no_gravity"]["slope"], 2 / 3),
+                            ("slope of W_top(H), gravity", f["gravity"]["slope"], 2 / 3),
+                            ("mean ratio W_top(no g)/W_top(g)", gr["mean_ratio"], 1.2)])
         # a width that is a power law in z, not a quarter circle
         cls.pw = os.path.join(d, "power.h5")
         sb_synthetic.write_run(cls.pw, W_top=6.0, width_power=0.4, n_windows=1, seed=40)
@@ -217,6 +246,7 @@ class Series(unittest.TestCase):
         z = np.arange(0.5, 25.6, 1.0)          # the occupied heights; the top one is 25.5
         s = z / 25.6
         want = math.sqrt(np.mean((s ** 0.4 / s[-1] ** 0.4 - np.sqrt(1 - (1 - s) ** 2)) ** 2))
+        summary("Power-law width (z/H)^0.4:", [("quarter-circle rms", top["qc_rms"], want)])
         self.assertGreater(want, 0.05)
         self.assertLess(abs(top["qc_rms"] / want - 1), 0.1, (top["qc_rms"], want))
 

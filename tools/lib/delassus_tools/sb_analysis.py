@@ -67,9 +67,10 @@ def analyze_run(run, opts):
     merged = merge_windows(run.windows, name="merged")
     prof, top, orth, xc_dev = analyze_window(run, merged, opts)
     ok = prof["ok"]
-    windows = []
+    windows, wprofs = [], []
     for w in run.windows:
-        _, t, o, xd = analyze_window(run, w, opts)
+        p, t, o, xd = analyze_window(run, w, opts)
+        wprofs.append((w, p))
         windows.append(dict(name=w.name, lambda_begin=w.lambda_begin, lambda_end=w.lambda_end,
                             W_top=t["W_top"] if t else None,
                             W_top_err=t["W_top_err"] if t else None,
@@ -113,7 +114,8 @@ def analyze_run(run, opts):
         heights=heights,
         windows=windows,
     )
-    arrays = dict(merged=merged, last=run.windows[-1], prof=prof, szz=szz, maps=maps, sel=sel)
+    arrays = dict(merged=merged, last=run.windows[-1], prof=prof, szz=szz, maps=maps, sel=sel,
+                  window_profiles=wprofs)
     return clean(numbers), arrays
 
 

@@ -123,7 +123,7 @@ def moment_width(x, vy, window=4.0, max_iter=50):
 
 
 def quarter_circle(s):
-    """W / W_top = sqrt(1 - (1 - z/H)^2)  (paper, Eq. (circle)); s = z/H clipped to [0, 1]."""
+    """W / W_top = sqrt(1 - (1 - z/H)^2)  (paper Eq. (1), \label{circle}); s = z/H clipped to [0, 1]."""
     s = np.clip(np.asarray(s, float), 0.0, 1.0)
     return np.sqrt(1.0 - (1.0 - s) ** 2)
 
@@ -288,10 +288,10 @@ def wrap_axis_angle(a):
 
 def stress_axes(x, z, win, opts, fill):
     """The paper's section 'Stresses'. The mean flow is v = v_y(x, z) e_y, so the strain rate
-    (paper Eq. 1) has only the xy and zy entries (1/2) dv_y/dx and (1/2) dv_y/dz; rotating about
-    y into (u, y, v) with u along grad v_y leaves only the uy entry (Eq. 2). The stress frame
+    (paper Eq. (2)) has only the xy and zy entries (1/2) dv_y/dx and (1/2) dv_y/dz; rotating about
+    y into (u, y, v) with u along grad v_y leaves only the uy entry (Eq. (3)). The stress frame
     (u', y, v') is fixed by sigma_yv' = 0, i.e. u' along (sigma_xy, sigma_zy) in the (x, z) plane;
-    in the critical state the stress takes the form of Eq. (eq-stress): sigma_u'u' = sigma_yy = P,
+    in the critical state the stress takes the form of Eq. (4) (\label{eq-stress}): sigma_u'u' = sigma_yy = P,
     sigma_v'v' = P', sigma_u'v' = 0 and u' = u. alpha is the angle from the u axis to the u' axis.
     The local shear strain is gamma = |grad v_y| t with t = lambda_end R_max / (2 v_shear), i.e.
     |grad (v_y/v_shear)| lambda_end / 2 in R_max units (the flow taken as steady since the start).

@@ -1,4 +1,4 @@
-"""PNG figures of the split-bottom analysis, in the manner of the paper's figures 2-9.
+"""PNG figures of the split-bottom analysis, in the manner of the paper's figures 2-6, 8, 9 and 11.
 Lengths in R_max, velocities in v_shear, stresses in Pa."""
 import math
 import os
@@ -21,6 +21,14 @@ def _save(fig, outdir, name):
     fig.savefig(path)
     plt.close(fig)
     return path
+
+
+def _decorate(ax, xlabel, ylabel, title, legend_loc="best", grid="major"):
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(loc=legend_loc)
+    ax.grid(alpha=0.3, which=grid)
 
 
 def _occupied(run, win, opts):
@@ -94,11 +102,8 @@ def fig_profiles(run, num, arr, opts, outdir):
     if num["top"]:
         half = 5.0 * num["top"]["W_top"]
         ax.set_xlim(max(run.x[0] - 0.5, 0.5 * run.lx - half), min(run.x[-1] + 0.5, 0.5 * run.lx + half))
-    ax.set_xlabel(r"$x$ [$R_\mathrm{max}$]")
-    ax.set_ylabel(r"$v_y\,/\,v_\mathrm{shear}$")
-    ax.set_title(f"{run.label}: velocity profiles and erf fits")
-    ax.legend(ncol=1, loc="upper left", fontsize=7)
-    ax.grid(alpha=0.3)
+    _decorate(ax, r"$x$ [$R_\mathrm{max}$]", r"$v_y\,/\,v_\mathrm{shear}$",
+              f"{run.label}: velocity profiles and erf fits", "upper left")
     return _save(fig, outdir, f"{run.label}_profiles.png")
 
 
@@ -116,12 +121,42 @@ def fig_deviation(run, num, arr, opts, outdir):
         ax.plot((run.x[m] - prof["xc"][it]) / Wt, prof["dev"][it, m], "o-", ms=3, color="C3", lw=0.8,
                 label=f"top layer z = {run.z[it]:.1f}: max |Δ| = {prof['dev_max'][it]:.3f} $v_s$")
     ax.axhline(0, color="k", lw=0.6)
-    ax.set_xlabel(r"$(x - x_c)\,/\,W_\mathrm{top}$")
-    ax.set_ylabel(r"$\Delta\,/\,v_\mathrm{shear}$ (data − erf fit)")
-    ax.set_title(f"{run.label}: deviation from the erf fit")
-    ax.legend(loc="upper right")
-    ax.grid(alpha=0.3)
+    _decorate(ax, r"$(x - x_c)\,/\,W_\mathrm{top}$", r"$\Delta\,/\,v_\mathrm{shear}$ (data − erf fit)",
+              f"{run.label}: deviation from the erf fit", "upper right")
     return _save(fig, outdir, f"{run.label}_deviation.png")
+
+
+def fig_tail(run, num, arr, opts, outdir):
+    """The tail of the top-layer profile, 1 - |v_y|/v_shear against |x - x_c|/W, per window, with
+    the Gaussian tail of the erf and a tanh of the same central slope (cf. the paper's Fig. 5)."""
+    top = num["top"]
+    fig, ax = plt.subplots(figsize=(5.5, 3.8))
+    if top:
+        it = top["index_top"]
+        wp = arr["window_profiles"]
+        picks = sorted({int(round(i)) for i in np.linspace(0, len(wp) - 1, min(len(wp), 4))})
+        for c, i in enumerate(picks):
+            w, p = wp[i]
+            xc, W = p["xc"][it], p["W"][it]
+            if not np.isfinite(W):
+                continue
+            m = _occupied(run, w, opts)[it]
+            xi = (run.x[m] - xc) / W
+            tail = 1.0 - np.sign(xi) * w.v[it, m, 1]
+            ax.semilogy(np.abs(xi), np.where(tail > 0, tail, np.nan), "o", ms=3, mfc="none",
+                        color=f"C{c}", label=f"{w.name}: λ = {w.lambda_begin:g}–{w.lambda_end:g}")
+        xi = np.linspace(0, 5, 200)
+        ax.semilogy(xi, 1 - sb_fit.erf_profile(xi, 0.0, 1.0), "k-", lw=1, label="erf (Gaussian tail)")
+        ax.semilogy(xi, 1 - np.tanh(xi / math.sqrt(math.pi / 2)), "k--", lw=1,
+                    label="tanh, same central slope")
+        ax.set_ylim(1e-4, 1.5)
+        ax.set_xlim(0, 5)
+        title = f"{run.label}: tail of the top-layer profile (z = {run.z[it]:.1f})"
+    else:
+        title = f"{run.label}: no top layer"
+    _decorate(ax, r"$|x - x_c|\,/\,W$ (per window)", r"$1 - |v_y|\,/\,v_\mathrm{shear}$", title,
+              "lower left", "both")
+    return _save(fig, outdir, f"{run.label}_tail.png")
 
 
 def fig_width(run, num, arr, opts, outdir):
@@ -174,12 +209,10 @@ def fig_orthogonal_fall(run, num, arr, opts, outdir):
     sl = fall.get("loglog")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel(r"averaging window $\Delta\lambda$")
-    ax.set_ylabel(r"max $|(v_x, v_z)|\,/\,v_\mathrm{shear}$")
-    ax.set_title(f"{run.label}: orthogonal velocity" +
-                 (f" (fitted slope {sl['slope']:.2f})" if sl and sl.get("slope") is not None else ""))
-    ax.legend(loc="lower left")
-    ax.grid(alpha=0.3, which="both")
+    _decorate(ax, r"averaging window $\Delta\lambda$", r"max $|(v_x, v_z)|\,/\,v_\mathrm{shear}$",
+              f"{run.label}: orthogonal velocity" +
+              (f" (fitted slope {sl['slope']:.2f})" if sl and sl.get("slope") is not None else ""),
+              "lower left", "both")
     return _save(fig, outdir, f"{run.label}_orthogonal_fall.png")
 
 
@@ -198,12 +231,9 @@ def fig_sigma_zz(run, num, arr, opts, outdir):
         ax.plot(run.H - zz, f["intercept"] + f["slope"] * zz, "k-", lw=1,
                 label=f"linear fit: {num['sigma_zz']['slope_Pa_per_m']:.4g} Pa/m")
     ax.axhline(run.pressure, color="C3", ls=":", lw=1, label=f"piston pressure {run.pressure:g} Pa")
-    ax.set_xlabel(r"depth $H - z$ [$R_\mathrm{max}$]")
-    ax.set_ylabel(r"$\sigma_{zz}$ [Pa]")
     ax.set_ylim(bottom=0)
-    ax.set_title(f"{run.label}: vertical stress at the symmetry plane")
-    ax.legend(loc="best")
-    ax.grid(alpha=0.3)
+    _decorate(ax, r"depth $H - z$ [$R_\mathrm{max}$]", r"$\sigma_{zz}$ [Pa]",
+              f"{run.label}: vertical stress at the symmetry plane")
     return _save(fig, outdir, f"{run.label}_sigma_zz.png")
 
 
@@ -257,13 +287,13 @@ def fig_stress(run, num, arr, opts, outdir):
     h1, l1 = ax2.get_legend_handles_labels()
     h2, l2 = axb.get_legend_handles_labels()
     ax2.legend(h1 + h2, l1 + l2, loc="lower right", ncol=2)
-    ax2.set_title("stress ratios and α against the local shear strain (cf. the paper's Fig. 7)")
+    ax2.set_title("stress ratios and α against the local shear strain (cf. the paper's Figs. 11-12)")
     ax2.grid(alpha=0.3, which="both")
     return _save(fig, outdir, f"{run.label}_stress.png")
 
 
 RUN_FIGURES = (("velocity field", fig_velocity), ("profiles", fig_profiles),
-               ("deviation", fig_deviation), ("width", fig_width),
+               ("deviation", fig_deviation), ("tail", fig_tail), ("width", fig_width),
                ("orthogonal velocity", fig_orthogonal_fall), ("sigma_zz", fig_sigma_zz),
                ("stress", fig_stress))
 
@@ -287,9 +317,9 @@ def fig_series_wtop(series, outdir):
         if f:
             hh = np.geomspace(H.min(), H.max(), 20)
             sl = f["slope"]
-            err = f"{f['slope_err']:.2f}" if f.get("slope_err") is not None else "n/a"
+            err = f"{f['slope_err']:.3f}" if f.get("slope_err") is not None else "n/a"
             ax.plot(hh, f["prefactor"] * hh ** sl, "-", color=col, lw=1,
-                    label=f"fit: slope {sl:.2f} ± {err}")
+                    label=f"fit: slope {sl:.3f} ± {err}")
         c = math.exp(np.mean(np.log(W) - 2.0 / 3.0 * np.log(H)))   # a guide, not a fit
         hh = np.geomspace(H.min() / 1.15, H.max() * 1.15, 20)
         ax.plot(hh, c * hh ** (2.0 / 3.0), ":", color=col, lw=1,
@@ -299,19 +329,19 @@ def fig_series_wtop(series, outdir):
     for axis in (ax.xaxis, ax.yaxis):
         axis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
         axis.set_minor_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
-    ax.set_xlabel(r"filling height $H$ [$R_\mathrm{max}$]")
-    ax.set_ylabel(r"$W_\mathrm{top}$ [$R_\mathrm{max}$]")
-    ax.set_title("top width of the shear zone (cf. the paper's Fig. 9)")
-    ax.legend(loc="upper left")
-    ax.grid(alpha=0.3, which="both")
+    _decorate(ax, r"filling height $H$ [$R_\mathrm{max}$]", r"$W_\mathrm{top}$ [$R_\mathrm{max}$]",
+              "top width of the shear zone (cf. the paper's Fig. 9)", "upper left", "both")
     return os.path.basename(_save(fig, outdir, "series_wtop_H.png"))
 
 
 def fig_series_collapse(items, outdir):
     """items: [(run, numbers, arrays)] -- W(z)/W_top against z/H for all runs."""
-    fig, axs = plt.subplots(1, 2, figsize=(8.0, 3.6), sharey=True, constrained_layout=True)
+    groups = [g for g in (False, True) if any(it[0].gravity == g for it in items)]
+    fig, axs = plt.subplots(1, len(groups), figsize=(4.0 * len(groups), 3.6), sharey=True,
+                            constrained_layout=True, squeeze=False)
+    axs = axs[0]
     s = np.linspace(0, 1, 200)
-    for ax, grav in zip(axs, (False, True)):
+    for ax, grav in zip(axs, groups):
         ax.plot(s, sb_fit.quarter_circle(s), "k-", lw=1, label="quarter circle")
         for i, (run, num, arr) in enumerate(x for x in items if x[0].gravity == grav):
             t, prof = num["top"], arr["prof"]

@@ -18,7 +18,7 @@ DEFINITIONS = {
              "sigma_W/W <= max_rel_err.",
     "used heights": "heights satisfying the W_top conditions; they enter the quarter-circle "
                     "r.m.s. and max |x_c - L_x/2|.",
-    "qc_rms": "r.m.s. over used heights of W(z)/W_top - sqrt(1 - (1 - z/H)^2) (paper Eq. (circle)).",
+    "qc_rms": "r.m.s. over used heights of W(z)/W_top - sqrt(1 - (1 - z/H)^2) (paper Eq. (1)).",
     "W_top_circle_fit": "one-parameter least-squares amplitude of the quarter circle through all "
                         "used W(z); qc_rms_circle_fit is the r.m.s. relative to it.",
     "Delta": "data - erf fit per cell, in units of v_shear.",
@@ -29,9 +29,9 @@ DEFINITIONS = {
                 "over rows with at least sigma_row_fill of a median row's mass (compression "
                 "positive; with gravity rho_bulk = -(d sigma_zz/dz)/g).",
     "stress axes": "paper section 'Stresses': u along grad v_y in the (x,z) plane (strain-rate "
-                   "frame, paper Eqs. 1-2); u' from sigma_yv' = 0, i.e. along (sigma_xy, sigma_zy); "
+                   "frame, paper Eqs. (2)-(3)); u' from sigma_yv' = 0, i.e. along (sigma_xy, sigma_zy); "
                    "alpha = angle from u to u' folded to (-90, 90] deg; ratios sigma_v'v'/sigma_u'u', "
-                   "sigma_yy/sigma_u'u', sigma_u'v'/sigma_u'u' (paper Eq. (eq-stress): 1, 1-ish, 0 "
+                   "sigma_yy/sigma_u'u', sigma_u'v'/sigma_u'u' (paper Eq. (4): 1, 1-ish, 0 "
                    "in the critical state); gamma = |grad v_y| t (t from the start of shear to the "
                    "window end); the summary takes cells with gamma >= gamma_min.",
 }
@@ -175,7 +175,7 @@ def _series_section(series, figs):
                      _pm(f["slope"], f["slope_err"]) if f else "n/a (fewer than 2 heights)",
                      _fmt(f["prefactor"]) if f else "n/a", f["n"] if f else 0])
     L += ["Power law W_top = c H^b (least squares in log-log; paper: b ≈ 2/3):", "",
-          _table(["runs", "slope b", "prefactor c", "runs"], rows), ""]
+          _table(["group", "slope b", "prefactor c", "number of runs"], rows), ""]
     gr = series["gravity_ratio"]
     if gr["pairs"]:
         L += ["W_top without / with gravity for runs of equal H (paper: 1.2 ± 0.1):", "",
