@@ -35,9 +35,10 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
               pressure=None, density=2400.0, phi=0.6, alpha_deg=5.0, ratio_vu=0.9,
               ratio_yu=1.0, tau=-0.35, stress_noise=0.002, ortho_amp=0.005, seed=1,
               width_power=None, complete=1, with_fields=True, with_windows=True,
-              sigma_sign=1.0):
+              sigma_sign=1.0, window_H=True, H_attr=None):
     """Writes the file and returns the truth (a dict) the analysis should recover."""
     rng = np.random.default_rng(seed)
+    H_attr = H if H_attr is None else H_attr     # /fields H; the windows' H override it
     pressure = (25.0 if gravity else 500.0) if pressure is None else pressure
     x = np.arange(dx / 2, lx, dx)
     z = np.arange(dz / 2, H + 2 * dz, dz)
@@ -92,7 +93,7 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
             return truth
         fg = h.create_group("fields")
         for k, v in dict(lx=lx * R, ly=ly * R, r_max=R, v_shear=VS, gravity=int(gravity),
-                         pressure=pressure, H=H * R, density=density).items():
+                         pressure=pressure, H=H_attr * R, density=density, n_grains=1234).items():
             fg.attrs[k] = v
         fg["x"] = x * R
         fg["z"] = z * R
@@ -102,13 +103,15 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
             g = fg.create_group(f"window_{k}")
             g.attrs["lambda_begin"] = lambda0 + k * dlambda
             g.attrs["lambda_end"] = lambda0 + (k + 1) * dlambda
+            if window_H:
+                g.attrs["H"] = H * R
             v = np.zeros(X.shape + (3,))
             v[..., 1] = vy + noise * rng.standard_normal(X.shape)
             v[..., 0] = amps[k] * f * np.cos(phi_ang)
             v[..., 2] = amps[k] * f * np.sin(phi_ang)
             v[iz0, ix0, 0], v[iz0, ix0, 2] = amps[k], 0.0
             occupied = (fill > 0)[..., None]
-            g["v"] = np.where(occupied, v, 0.0) * VS
+            g["v"] = np.where(occupied, v, np.nan) * VS     # as the simulator: NaN where empty
             Pk = P * (1.0 + stress_noise * rng.standard_normal(X.shape))
             sig = (Pk / S[..., 2, 2])[..., None, None] * S
             g["sigma"] = sigma_sign * np.where(occupied[..., None], sig, 0.0)

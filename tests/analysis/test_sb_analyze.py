@@ -310,6 +310,20 @@ class Errors(unittest.TestCase):
         analyze(p, "--windows", "last", "-o", self.path("out_last"), "--figures", "none")
         self.assertEqual(results(self.path("out_last"))["runs"][0]["windows_used"], ["window_3"])
 
+    def test_height_from_windows_or_fields(self):
+        p = self.path("height.h5")
+        sb_synthetic.write_run(p, n_windows=2, H_attr=30.0)        # the windows say 25.6
+        analyze(p, "-o", self.path("out_h"), "--figures", "none")
+        r = results(self.path("out_h"))["runs"][0]
+        self.assertAlmostEqual(r["parameters"]["H"], 25.6)
+        self.assertIn("windows", r["parameters"]["H_source"])
+        self.assertEqual(r["file_attributes"]["n_grains"], 1234)
+        sb_synthetic.write_run(p, n_windows=2, H_attr=30.0, window_H=False)
+        analyze(p, "-o", self.path("out_h"), "--figures", "none")
+        r = results(self.path("out_h"))["runs"][0]
+        self.assertAlmostEqual(r["parameters"]["H"], 30.0)
+        self.assertAlmostEqual(r["top"]["z_top_over_H"], 25.5 / 30.0)
+
     def test_tension_positive_stress_is_flipped(self):
         p = self.path("tension.h5")
         sb_synthetic.write_run(p, n_windows=1, sigma_sign=-1.0)

@@ -54,8 +54,9 @@ def _timeseries_summary(run, lam0, lam1):
 
 
 def analyze_window(run, win, opts):
+    H = win.H if np.isfinite(win.H) and win.H > 0 else run.H
     prof = sb_fit.profile_fits(run.x, run.z, win, opts)
-    top = sb_fit.top_width(run.z, run.H, prof)
+    top = sb_fit.top_width(run.z, H, prof)
     orth = sb_fit.orthogonal(win, opts, run.x, run.z)
     ok = prof["ok"]
     xc_dev = (float(np.max(np.abs(prof["xc"][ok] - 0.5 * run.lx))) if ok.any() else math.nan)
@@ -72,6 +73,7 @@ def analyze_run(run, opts):
         p, t, o, xd = analyze_window(run, w, opts)
         wprofs.append((w, p))
         windows.append(dict(name=w.name, lambda_begin=w.lambda_begin, lambda_end=w.lambda_end,
+                            H=w.H,
                             W_top=t["W_top"] if t else None,
                             W_top_err=t["W_top_err"] if t else None,
                             qc_rms=t["qc_rms"] if t else None,
@@ -94,11 +96,13 @@ def analyze_run(run, opts):
     numbers = dict(
         path=run.path, label=run.label, complete=run.complete, notes=run.notes,
         sigma_sign_flipped=run.sigma_sign_flipped,
-        parameters=dict(lx=run.lx, ly=run.ly, H=run.H, r_max_m=run.r_max, v_shear_m_per_s=run.v_shear,
+        parameters=dict(lx=run.lx, ly=run.ly, H=run.H, H_source=run.H_source,
+                        r_max_m=run.r_max, v_shear_m_per_s=run.v_shear,
                         gravity=run.gravity, pressure_Pa=run.pressure, density=run.density,
                         nx=len(run.x), nz=len(run.z),
                         dx=float(np.median(np.diff(run.x))) if len(run.x) > 1 else None,
                         dz=float(np.median(np.diff(run.z))) if len(run.z) > 1 else None),
+        file_attributes=run.extra,
         windows_used=[w.name for w in run.windows],
         lambda_range=[merged.lambda_begin, merged.lambda_end],
         timeseries=_timeseries_summary(run, merged.lambda_begin, merged.lambda_end),

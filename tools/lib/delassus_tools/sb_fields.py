@@ -15,13 +15,18 @@ CONTRACT (DESIGN.md section 5, extended -- never renamed).  One HDF5 file per ru
                     H           filling height [m] (mean piston height over the measurement)
                   optional attributes: density (grain density, kg/m^3), g (m/s^2, default 9.81)
   /fields/x (nx), /fields/z (nz)  cell centres [m]
-  /fields/window_<k>/   k = 0, 1, ...: one measurement window; attributes lambda_begin, lambda_end
+  /fields/window_<k>/   k = 0, 1, ...: one measurement window; attributes lambda_begin, lambda_end,
+                         optional H (mean piston height over the window [m]; then the analysis of
+                         a set of windows uses their lambda-weighted mean instead of /fields H)
       v      (nz, nx, 3)     velocity (v_x, v_y, v_z) [m/s], mass-weighted over y and the window
+                             (NaN allowed where no grain centre was in the cell: read as 0, mass 0)
       sigma  (nz, nx, 3, 3)  stress [Pa], sigma[iz, ix, a, b], COMPRESSION POSITIVE:
                              (1/(V T)) sum_steps sum_contacts l_a r_b with l = x_j - x_i and r the
                              impulse on j from i, plus the kinetic part (1/V) sum m v'_a v'_b
       mass   (nz, nx)        time-averaged grain mass in the cell [kg] (cell volume dx ly dz)
   /snapshots/<k>/...     particle snapshots (not read here)
+Other numeric attributes of /fields (n_grains, mu, dt, packing_fraction, ...) are listed in the
+report as they are.
 
 The reader converts to the analysis' units: lengths in R_max, velocities in v_shear, stresses
 in Pa, time as the shear displacement lambda = 2 v_shear t / R_max.
@@ -49,6 +54,7 @@ class Window:
     v: np.ndarray       # (nz, nx, 3) in units of v_shear
     sigma: np.ndarray   # (nz, nx, 3, 3) in Pa, symmetrised, compression positive
     mass: np.ndarray    # (nz, nx) kg
+    H: float = float("nan")   # mean piston height over the window, R_max units (nan: unknown)
 
     @property
     def dlambda(self):
@@ -76,6 +82,8 @@ class Run:
     complete: bool = True
     sigma_sign_flipped: bool = False
     notes: list = field(default_factory=list)
+    H_source: str = "/fields attribute H"
+    extra: dict = field(default_factory=dict)   # other numeric /fields attributes, as stored
 
 
 def _window_index(name):
@@ -148,7 +156,7 @@ def load_run(path, label=None, windows="all", allow_incomplete=False):
             raise SBInputError(f"{path}: /fields attributes r_max, v_shear, lx, H must be > 0")
         x = np.asarray(fg["x"][...], float) / r
         z = np.asarray(fg["z"][...], float) / r
-        wins = []
+        wins, notes = [], []
         for n in names:
             g = fg[n]
             for d in ("v", "sigma", "mass"):
@@ -165,8 +173,17 @@ def load_run(path, label=None, windows="all", allow_incomplete=False):
                 raise SBInputError(
                     f"{path}: /fields/{n} shapes v{v.shape} sigma{s.shape} mass{m.shape} do not "
                     f"match (nz, nx) = ({nz}, {nx})")
+            bad = ~(np.all(np.isfinite(v), axis=-1) & np.all(np.isfinite(s), axis=(-2, -1))
+                    & np.isfinite(m))
+            if np.any(bad & (np.nan_to_num(m) > 0)):
+                notes.append(f"/fields/{n}: {int(np.count_nonzero(bad & (m > 0)))} occupied "
+                             f"cell(s) with non-finite v or sigma were treated as empty")
+            m = np.where(bad, 0.0, m)
+            v = np.where(bad[..., None], 0.0, v)
+            s = np.where(bad[..., None, None], 0.0, s)
             wins.append(Window(n, float(g.attrs["lambda_begin"]), float(g.attrs["lambda_end"]),
-                               v / vs, 0.5 * (s + np.swapaxes(s, -1, -2)), m))
+                               v / vs, 0.5 * (s + np.swapaxes(s, -1, -2)), m,
+                               float(g.attrs.get("H", np.nan)) / r))
         ts = {}
         if "timeseries" in f:
             for k, d in f["timeseries"].items():
@@ -178,9 +195,23 @@ def load_run(path, label=None, windows="all", allow_incomplete=False):
                   gravity=bool(round(a["gravity"])), pressure=a["pressure"],
                   density=float(fg.attrs.get("density", np.nan)),
                   g=float(fg.attrs.get("g", 9.81)), x=x, z=z, windows=wins, timeseries=ts,
-                  complete=complete)
+                  complete=complete, notes=notes,
+                  extra={k: float(v) for k, v in fg.attrs.items()
+                         if k not in REQUIRED_ATTRS and np.ndim(v) == 0
+                         and np.issubdtype(np.asarray(v).dtype, np.number)})
+    _window_height(run)
     _check_sigma_sign(run)
     return run
+
+
+def _window_height(run):
+    """H of the selected windows (their lambda-weighted mean piston height) when all have it."""
+    Hs = np.array([w.H for w in run.windows])
+    if np.all(np.isfinite(Hs) & (Hs > 0)):
+        wt = np.array([max(w.dlambda, 0.0) for w in run.windows])
+        wt = wt if wt.sum() > 0 else np.ones(len(Hs))
+        run.H = float(np.sum(wt * Hs) / wt.sum())
+        run.H_source = "mean of the windows' H attributes"
 
 
 def _check_sigma_sign(run):
@@ -227,4 +258,6 @@ def merge_windows(windows, name=None):
     sigma = sum(a * w.sigma for a, w in zip(wt, windows))
     nm = name or (windows[0].name if len(windows) == 1 else
                   f"{windows[0].name}..{windows[-1].name}")
-    return Window(nm, windows[0].lambda_begin, windows[-1].lambda_end, v, sigma, mass)
+    Hs = np.array([w.H for w in windows])
+    return Window(nm, windows[0].lambda_begin, windows[-1].lambda_end, v, sigma, mass,
+                  float(np.sum(wt * Hs)))

@@ -71,11 +71,13 @@ def _run_section(num, figs):
     for n in num["notes"]:
         L += [f"**Note:** {n}", ""]
     L += [_table(["parameter", "value"], [
-        ["L_x [R_max]", p["lx"]], ["L_y [R_max]", p["ly"]], ["H [R_max]", p["H"]],
+        ["L_x [R_max]", p["lx"]], ["L_y [R_max]", p["ly"]],
+        ["H [R_max]", f"{_fmt(p['H'])} ({p['H_source']})"],
         ["R_max [m]", p["r_max_m"]], ["v_shear [m/s]", p["v_shear_m_per_s"]],
         ["gravity", p["gravity"]], ["piston pressure [Pa]", p["pressure_Pa"]],
         ["grid nx × nz", f"{p['nx']} × {p['nz']}"], ["dx, dz [R_max]", f"{_fmt(p['dx'])}, {_fmt(p['dz'])}"],
-    ] + [[f"timeseries: {k}", v] for k, v in num["timeseries"].items()]), ""]
+    ] + [[f"/fields attribute {k} (as stored)", v] for k, v in num["file_attributes"].items()]
+      + [[f"timeseries: {k}", v] for k, v in num["timeseries"].items()]), ""]
     rows = []
     if t:
         rows += [
@@ -141,9 +143,9 @@ def _run_section(num, figs):
                    _pm(h["W"], h["W_err"]), h["W_moment"], h["dev_max"], h["dev_rms"]]
                   for h in num["heights"]]), ""]
     L += ["### Per window", "",
-          _table(["window", "λ begin", "λ end", "W_top", "qc rms", "max |x_c − L_x/2|",
+          _table(["window", "λ begin", "λ end", "H", "W_top", "qc rms", "max |x_c − L_x/2|",
                   "max |(v_x,v_z)|/v_s", "rms |(v_x,v_z)|/v_s"],
-                 [[w["name"], w["lambda_begin"], w["lambda_end"], _pm(w["W_top"], w["W_top_err"]),
+                 [[w["name"], w["lambda_begin"], w["lambda_end"], w["H"], _pm(w["W_top"], w["W_top_err"]),
                    w["qc_rms"], w["xc_max_dev"], w["ortho_max"], w["ortho_rms"]]
                   for w in num["windows"]]), ""]
     L += ["### Orthogonal velocity against the averaging window", "",
