@@ -27,7 +27,8 @@ def _decorate(ax, xlabel, ylabel, title, legend_loc="best", grid="major"):
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
-    ax.legend(loc=legend_loc)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc=legend_loc)
     ax.grid(alpha=0.3, which=grid)
 
 
@@ -248,14 +249,16 @@ def fig_stress(run, num, arr, opts, outdir):
                         vmin=np.nanpercentile(r, 2) if np.isfinite(r).any() else 0,
                         vmax=np.nanpercentile(r, 98) if np.isfinite(r).any() else 1)
     fig.colorbar(pc, ax=ax0, label=r"$\sigma_{v'v'}/\sigma_{u'u'}$")
-    ax0.contour(run.x, run.z, np.where(cm, maps["gamma"], np.nan), levels=[opts.gamma_min],
-                colors="w", linewidths=0.8)
+    gmap = np.where(cm, maps["gamma"], np.nan)
+    has_level = np.isfinite(gmap).any() and np.nanmin(gmap) < opts.gamma_min < np.nanmax(gmap)
+    if has_level:
+        ax0.contour(run.x, run.z, gmap, levels=[opts.gamma_min], colors="w", linewidths=0.8)
     ax0.set_title(f"{run.label}: principal stress ratio (white: γ = {opts.gamma_min:g})")
     a = np.where(cm, maps["alpha_deg"], np.nan)
     pc = ax1.pcolormesh(run.x, run.z, a, shading="nearest", cmap="RdBu_r", vmin=-45, vmax=45)
     fig.colorbar(pc, ax=ax1, label=r"$\alpha$ [deg]")
-    ax1.contour(run.x, run.z, np.where(cm, maps["gamma"], np.nan), levels=[opts.gamma_min],
-                colors="k", linewidths=0.8)
+    if has_level:
+        ax1.contour(run.x, run.z, gmap, levels=[opts.gamma_min], colors="k", linewidths=0.8)
     ax1.set_title("angle between stress and strain-rate axes")
     for ax in (ax0, ax1):
         ax.set_xlabel(r"$x$ [$R_\mathrm{max}$]")
