@@ -1,0 +1,7 @@
+# FCLIB in/out (round trip, also under mpiexec -n 2), delassus-fc's command line and errors,
+# a simulation step dumped and re-solved, and the study tools fc-compare / fc-history.
+delassus_gtest(fclib_io test_fclib_io.cpp)
+delassus_test(NAME fclib_io_mpi2
+              COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:fclib_io>
+              LABELS mpi fclib PROCESSORS 2 TIMEOUT 120)
+target_compile_definitions(fclib_io PRIVATE DELASSUS_FCLIB_DIR_DEFAULT="${DELASSUS_FCLIB_DIR}")

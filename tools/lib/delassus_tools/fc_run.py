@@ -1,0 +1,74 @@
+"""Running delassus-fc and reading what it prints (-fc_json lines, -fc_monitor lines)."""
+import json
+import os
+import re
+import shlex
+import shutil
+import subprocess
+
+MONITOR = re.compile(r"^\s*(\S*) (\S+) it\s+(\d+) residual (\S+) error (\S+)")
+
+MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
+           "OMPI_MCA_rmaps_base_oversubscribe": "1"}
+
+
+def find_delassus_fc(explicit=None):
+    """The delassus-fc executable: explicit, $DELASSUS_FC, build dirs of the source tree, PATH."""
+    candidates = [explicit, os.environ.get("DELASSUS_FC")]
+    if os.environ.get("DELASSUS_BINARY_DIR"):
+        candidates.append(os.path.join(os.environ["DELASSUS_BINARY_DIR"], "delassus-fc"))
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))))
+    candidates.append(os.path.join(root, "build", "delassus-fc"))
+    candidates.append(shutil.which("delassus-fc"))
+    for c in candidates:
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return c
+    raise FileNotFoundError("delassus-fc not found: build it (cmake --build build) or pass its path")
+
+
+def split_solver(spec):
+    """'newton_fb -fc_newton_pc_type lu' -> ('newton_fb', ['-fc_type', 'newton_fb', '-fc_newton_pc_type', 'lu'])."""
+    words = shlex.split(spec)
+    if not words or words[0].startswith("-"):
+        raise ValueError(f"solver spec {spec!r} must start with the -fc_type name")
+    return words[0], ["-fc_type", words[0]] + words[1:]
+
+
+def parse_json_lines(text):
+    """Every line of text that is a JSON object, in order."""
+    out = []
+    for line in text.splitlines():
+        line = line.strip()
+        if line.startswith("{") and line.endswith("}"):
+            try:
+                out.append(json.loads(line))
+            except json.JSONDecodeError:
+                pass
+    return out
+
+
+def parse_monitor(text):
+    """-fc_monitor lines as a list of solves, each a list of (iteration, residual, error)."""
+    solves, last = [], None
+    for line in text.splitlines():
+        m = MONITOR.match(line)
+        if not m:
+            continue
+        it = int(m.group(3))
+        if last is None or it <= last:
+            solves.append([])
+        solves[-1].append((it, float(m.group(4)), float(m.group(5))))
+        last = it
+    return solves
+
+
+def run(exe, files, options, ranks=1, mpiexec="mpiexec", timeout=None, check=True):
+    """Runs delassus-fc -fc_json on files with options; returns (json objects, stdout, stderr, rc)."""
+    cmd = [exe, "-fc_file", ",".join(files), "-fc_json"] + list(options)
+    if ranks > 1:
+        cmd = [mpiexec, "-n", str(ranks)] + cmd
+    env = dict(os.environ, **MPI_ENV)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
+    if check and p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
+    return parse_json_lines(p.stdout), p.stdout, p.stderr, p.returncode
