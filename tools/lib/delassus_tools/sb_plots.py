@@ -361,3 +361,19 @@ def fig_series_collapse(items, outdir):
     axs[0].set_ylabel(r"$W(z)\,/\,W_\mathrm{top}$")
     axs[0].set_ylim(0, 1.15)
     return os.path.basename(_save(fig, outdir, "series_width_collapse.png"))
+
+
+def fig_series_sigma_zz(items, outdir):
+    """sigma_zz at the symmetry plane against depth for all runs: open symbols without gravity,
+    filled with gravity (cf. the paper's Fig. 8)."""
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    for i, (run, num, arr) in enumerate(items):
+        szz = arr["szz"]
+        u = szz["used"]
+        ax.plot(run.H - szz["z"][u], szz["sigma_zz"][u], "o-", ms=3, lw=0.6, color=f"C{i % 10}",
+                mfc=f"C{i % 10}" if run.gravity else "none",
+                label=f"{run.label} ({'gravity' if run.gravity else 'no gravity'}, H = {run.H:.1f})")
+    ax.set_ylim(bottom=0)
+    _decorate(ax, r"depth $H - z$ [$R_\mathrm{max}$]", r"$\sigma_{zz}$ at $x = L_x/2$ [Pa]",
+              "vertical stress against depth (filled: with gravity)", "best")
+    return os.path.basename(_save(fig, outdir, "series_sigma_zz.png"))
