@@ -48,7 +48,7 @@ def _timeseries_summary(run, lam0, lam1):
                 out[k + "_mean"] = float(np.mean(v))
                 out[k + "_max"] = float(np.max(v))
         if "piston_z_mean" in out:
-            out["H_piston"] = out.pop("piston_z_mean") / run.r_max   # R_max units
+            out["H_piston_R_max"] = out.pop("piston_z_mean") / run.r_max
             out.pop("piston_z_max", None)
     return out
 

@@ -76,7 +76,7 @@ def _run_section(num, figs):
         ["R_max [m]", p["r_max_m"]], ["v_shear [m/s]", p["v_shear_m_per_s"]],
         ["gravity", p["gravity"]], ["piston pressure [Pa]", p["pressure_Pa"]],
         ["grid nx × nz", f"{p['nx']} × {p['nz']}"], ["dx, dz [R_max]", f"{_fmt(p['dx'])}, {_fmt(p['dz'])}"],
-    ] + [[f"/fields attribute {k} (as stored)", v] for k, v in num["file_attributes"].items()]
+    ] + [[f"/fields attribute {k} (SI, as stored)", v] for k, v in num["file_attributes"].items()]
       + [[f"timeseries: {k}", v] for k, v in num["timeseries"].items()]), ""]
     rows = []
     if t:
