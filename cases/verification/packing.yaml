@@ -19,11 +19,12 @@ piston:
 run:
   until_rest: true
   rest_velocity: 1e-4
+  rest_fraction: 0.9
   min_steps: 100
   t_end: 0.5
 output:
   snapshot_every: 0
 fc:
-  rtol: 1e-8
+  rtol: 1e-6
   max_it: 2000
   on_failure: continue

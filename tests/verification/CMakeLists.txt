@@ -1,0 +1,6 @@
+# The time step against closed-form answers (cases/verification/*.yaml, checks in verify.py).
+foreach(case sphere-at-rest column sliding incline dt-convergence collision periodic packing packing-gravity)
+  delassus_test(NAME verification.${case}
+                COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/verify.py ${case}
+                LABELS verification TIMEOUT 600)
+endforeach()
