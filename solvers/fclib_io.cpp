@@ -179,6 +179,8 @@ PetscErrorCode FCProblemWriteFCLIB(const FCProblem &p, const char *path, Vec r_s
   std::string err;
   PetscFunctionBeginUser;
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  PetscCheck(p.nc > 0, comm, PETSC_ERR_ARG_WRONG, "writing FCLIB file '%s': %s has no contacts (FCLIB cannot store an empty problem)",
+             path, p.name.c_str());
   PetscCall(GatherRowsToZero(p.W, &L));
   PetscCall(GatherToZero(p.q, &L.q));
   PetscCall(GatherToZero(p.mu, &L.mu));

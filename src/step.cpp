@@ -33,6 +33,7 @@ PetscErrorCode Stepper::setUp() {
   PetscFunctionBeginUser;
   PetscCall(RegisterEvents());
   PetscCall(FCSolverCreateFromOptions(PETSC_COMM_SELF, "fc_", &solver_));
+  PetscCall(dump_.setFromOptions());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -99,7 +100,9 @@ PetscErrorCode Stepper::step(StepRecord *rec) {
   PetscCall(PetscLogEventBegin(ev_solve, 0, 0, 0, 0));
   FCResult res;
   asm_.fc.name = "step " + std::to_string(w.step);
+  PetscCall(dump_.beforeSolve(w.step + 1, r_));
   PetscCall(solver_->solve(asm_.fc, r_, u_, &res));
+  PetscCall(dump_.afterSolve(asm_.fc, w.step + 1, r_, u_));
   PetscCall(PetscLogEventEnd(ev_solve, 0, 0, 0, 0));
   const double t3 = MPI_Wtime();
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "assemble.hpp"
+#include "fc_dump.hpp"
 #include "world.hpp"
 
 #include <memory>
@@ -41,6 +42,7 @@ private:
   PetscErrorCode checkFinite() const;
   World *w_;
   std::unique_ptr<FCSolver> solver_;
+  FCDump dump_; // -fc_dump_steps / -fc_dump_every: FCLIB files of chosen steps
   Assembly asm_;
   Vec r_ = nullptr, u_ = nullptr;
   Points vfree_, wfree_;

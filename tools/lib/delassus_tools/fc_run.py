@@ -68,6 +68,8 @@ def run(exe, files, options, ranks=1, mpiexec="mpiexec", timeout=None, check=Tru
     if ranks > 1:
         cmd = [mpiexec, "-n", str(ranks)] + cmd
     env = dict(os.environ, **MPI_ENV)
+    if ranks == 1:  # no orted daemon for a singleton: starts faster
+        env.setdefault("OMPI_MCA_ess_singleton_isolated", "1")
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, env=env)
     if check and p.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")

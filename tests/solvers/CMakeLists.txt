@@ -1,0 +1,50 @@
+# The solver matrix: one test per row of expected.csv (format at the top of that file), each
+# running delassus-fc and the independent residual check check_solution.py; plus a check that
+# the table covers every registered solver x every FCLIB problem.
+set(FC_MATRIX_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/expected.csv)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FC_MATRIX_TABLE})
+set(FC_CHECK ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solution.py --delassus-fc $<TARGET_FILE:delassus-fc>)
+
+file(STRINGS ${FC_MATRIX_TABLE} fc_matrix_lines)
+set(fc_matrix_names "")
+foreach(line IN LISTS fc_matrix_lines)
+  if(line MATCHES "^[ \t]*(#.*)?$" OR line MATCHES "^solver,")
+    continue()
+  endif()
+  if(NOT line MATCHES "^([^,]*),([^,]*),([^,]*),([^,]*),([^,]*),([^,]*),?(.*)$")
+    message(FATAL_ERROR "tests/solvers/expected.csv: malformed row '${line}' (solver,problem,ranks,rtol,max_it,expect,options)")
+  endif()
+  set(f_solver "${CMAKE_MATCH_1}")
+  set(f_problem "${CMAKE_MATCH_2}")
+  set(f_ranks "${CMAKE_MATCH_3}")
+  set(f_rtol "${CMAKE_MATCH_4}")
+  set(f_max_it "${CMAKE_MATCH_5}")
+  set(f_expect "${CMAKE_MATCH_6}")
+  set(f_options "${CMAKE_MATCH_7}")
+  foreach(v f_solver f_problem f_ranks f_rtol f_max_it f_expect f_options)
+    string(STRIP "${${v}}" ${v})
+  endforeach()
+  set(name fc-matrix.${f_solver}.${f_problem})
+  set(labels solver-matrix)
+  if(f_ranks GREATER 1)
+    string(APPEND name .np${f_ranks})
+    list(APPEND labels mpi)
+  endif()
+  if(name IN_LIST fc_matrix_names)
+    set(k 2)
+    while("${name}.v${k}" IN_LIST fc_matrix_names)
+      math(EXPR k "${k} + 1")
+    endwhile()
+    string(APPEND name .v${k})
+  endif()
+  list(APPEND fc_matrix_names ${name})
+  delassus_test(NAME ${name}
+                COMMAND ${FC_CHECK} --problem ${DELASSUS_FCLIB_DIR}/${f_problem}.hdf5 --solver ${f_solver}
+                        --ranks ${f_ranks} --mpiexec ${MPIEXEC_EXECUTABLE} --rtol ${f_rtol} --max-it ${f_max_it}
+                        --expect ${f_expect} "--options=${f_options}" --out ${CMAKE_CURRENT_BINARY_DIR}/matrix
+                LABELS ${labels} PROCESSORS ${f_ranks} TIMEOUT 240)
+endforeach()
+
+delassus_test(NAME fc-matrix-coverage
+              COMMAND ${FC_CHECK} --coverage --table ${FC_MATRIX_TABLE} --fclib-dir ${DELASSUS_FCLIB_DIR}
+              LABELS solver-matrix TIMEOUT 60)
