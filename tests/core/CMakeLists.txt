@@ -1,0 +1,1 @@
+delassus_gtest(test_core test_assembly.cpp)

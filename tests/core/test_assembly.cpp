@@ -1,0 +1,147 @@
+// W assembled by delassus against PETSc's own products H M^-1 H^T; H against the geometric
+// relative velocity at the contact points; the cell-list detection against all pairs.
+#include "assemble.hpp"
+#include "detect.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <set>
+
+using namespace delassus;
+
+namespace {
+
+// A perturbed cubic lattice of spheres (radii in [0.8, 1] mm) between a bottom plane, side
+// walls and a piston, periodic in y, with some driven spheres: every kind of contact occurs.
+World MakePacking(int nx, int ny, int nz, unsigned seed) {
+  World w;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> U(0, 1);
+  const double h = 2.05e-3;
+  w.par.periodic_y = true;
+  w.par.y_lo = 0;
+  w.par.y_hi = ny * h;
+  w.par.alert = 0.6;
+  w.par.dt = 1e-4;
+  for (int k = 0; k < nz; k++)
+    for (int j = 0; j < ny; j++)
+      for (int i = 0; i < nx; i++) {
+        const Vec3 x((i + 0.5) * h + 1e-4 * (U(rng) - 0.5), (j + 0.5) * h + 1e-4 * (U(rng) - 0.5),
+                     (k + 0.5) * h + 1e-4 * (U(rng) - 0.5));
+        const bool driven = k == 0 && i % 3 == 0;
+        const PetscInt b = w.s.add(x, 1e-3 * (0.8 + 0.2 * U(rng)), 2400, driven ? BodyKind::driven : BodyKind::mobile);
+        if (driven) w.s.v_drive.col(b) = Vec3(0, 0.007, 0);
+      }
+  Plane bottom;
+  bottom.normal = Vec3::UnitZ();
+  bottom.mu = 0.3;
+  Plane left = bottom, right = bottom;
+  left.normal = Vec3::UnitX();
+  right.point = Vec3(nx * h, 0, 0);
+  right.normal = -Vec3::UnitX();
+  w.planes = {bottom, left, right};
+  w.piston.active = true;
+  w.piston.z = nz * h;
+  w.piston.mass = 0.01;
+  w.numberDofs();
+  return w;
+}
+
+double FrobeniusDiff(Mat A, Mat B) {
+  Mat D;
+  PetscReal nd, nb;
+  EXPECT_EQ(MatDuplicate(A, MAT_COPY_VALUES, &D), 0);
+  EXPECT_EQ(MatAXPY(D, -1.0, B, DIFFERENT_NONZERO_PATTERN), 0);
+  EXPECT_EQ(MatNorm(D, NORM_FROBENIUS, &nd), 0);
+  EXPECT_EQ(MatNorm(B, NORM_FROBENIUS, &nb), 0);
+  MatDestroy(&D);
+  return nd / nb;
+}
+
+} // namespace
+
+TEST(Assembly, DelassusEqualsHMinvHt) {
+  World w = MakePacking(6, 5, 5, 7);
+  ASSERT_EQ(DetectContacts(&w), 0);
+  ASSERT_GT(w.c.size(), 300);
+  Assembly a;
+  ASSERT_EQ(AssembleProblem(w, w.s.v, w.s.w, 0.0, &a), 0);
+  Mat H, HM, C, Waij;
+  Vec minv;
+  ASSERT_EQ(AssembleH(w, &H, &minv), 0);
+  ASSERT_EQ(MatDuplicate(H, MAT_COPY_VALUES, &HM), 0);
+  ASSERT_EQ(MatDiagonalScale(HM, nullptr, minv), 0);
+  ASSERT_EQ(MatMatTransposeMult(HM, H, MAT_INITIAL_MATRIX, PETSC_DEFAULT, &C), 0);
+  ASSERT_EQ(MatConvert(a.fc.W, MATAIJ, MAT_INITIAL_MATRIX, &Waij), 0);
+  EXPECT_LT(FrobeniusDiff(Waij, C), 1e-14);
+  // The preallocation was exact: no block beyond those with values (MAT_NEW_NONZERO_ALLOCATION_ERR
+  // would have failed assembly otherwise), and no unused preallocated block.
+  MatInfo info;
+  ASSERT_EQ(MatGetInfo(a.fc.W, MAT_LOCAL, &info), 0);
+  EXPECT_EQ(info.nz_unneeded, 0.0);
+  MatDestroy(&H), MatDestroy(&HM), MatDestroy(&C), MatDestroy(&Waij), VecDestroy(&minv);
+  FCProblemDestroy(&a.fc);
+}
+
+TEST(Assembly, JacobianGivesContactPointVelocity) {
+  World w = MakePacking(4, 4, 4, 11);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> N(0, 1);
+  for (PetscInt b = 0; b < w.s.size(); b++)
+    if (w.s.kind[b] == BodyKind::mobile) {
+      w.s.v.col(b) = Vec3(N(rng), N(rng), N(rng));
+      w.s.w.col(b) = 100 * Vec3(N(rng), N(rng), N(rng));
+    }
+  w.piston.vz = N(rng);
+  w.planes[0].velocity = Vec3(0.01, 0.02, 0);
+  ASSERT_EQ(DetectContacts(&w), 0);
+  const PetscInt n = w.s.size();
+  double worst = 0;
+  for (PetscInt k = 0; k < w.c.size(); k++) {
+    Jac Ji, Jj;
+    ContactJacobian(w, k, &Ji, &Jj);
+    const PetscInt i = w.c.i[k], j = w.c.j[k];
+    const Vec3 nrm = w.c.n.col(k);
+    // Geometric velocity of the material point at the contact, body by body.
+    const Vec3 pj = w.s.v.col(j) + w.s.w.col(j).cross(-w.s.radius(j) * nrm);
+    Vec3 pi;
+    if (i < n) {
+      const bool mob = w.s.kind[i] == BodyKind::mobile;
+      const Vec3 vi = mob ? Vec3(w.s.v.col(i)) : Vec3(w.s.v_drive.col(i));
+      const Vec3 wi = mob ? Vec3(w.s.w.col(i)) : Vec3::Zero();
+      pi = vi + wi.cross(w.s.radius(i) * nrm);
+    }
+    else if (i == w.pistonId()) pi = Vec3(0, 0, w.piston.vz);
+    else pi = w.planes[i - n].velocity;
+    const Vec3 rel = pj - pi;
+    const Vec3 want(rel.dot(nrm), rel.dot(w.c.t1.col(k)), rel.dot(w.c.t2.col(k)));
+    const Vec3 got = Ji * BodyVelocity(w, i, w.s.v, w.s.w, w.piston.vz) + Jj * BodyVelocity(w, j, w.s.v, w.s.w, w.piston.vz);
+    worst = std::max(worst, (got - want).norm() / (1 + want.norm()));
+    // The frame is orthonormal and right-handed.
+    EXPECT_NEAR(nrm.cross(w.c.t1.col(k)).dot(w.c.t2.col(k)), 1.0, 1e-14);
+  }
+  EXPECT_LT(worst, 1e-13);
+}
+
+TEST(Detection, CellListFindsExactlyTheBruteForcePairs) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    World w = MakePacking(5, 3, 4, seed); // ny = 3 cells: the periodic wrap is exercised
+    ASSERT_EQ(DetectContacts(&w), 0);
+    std::set<std::pair<PetscInt, PetscInt>> found, brute;
+    const PetscInt n = w.s.size();
+    for (PetscInt k = 0; k < w.c.size(); k++)
+      if (w.c.i[k] < n) {
+        const auto pr = std::minmax(w.c.i[k], w.c.j[k]);
+        EXPECT_TRUE(found.insert(pr).second) << "pair found twice";
+      }
+    const double alert = w.par.alert * w.s.radius.minCoeff();
+    for (PetscInt a = 0; a < n; a++)
+      for (PetscInt b = a + 1; b < n; b++) {
+        if (w.s.kind[a] != BodyKind::mobile && w.s.kind[b] != BodyKind::mobile) continue;
+        if (w.delta(w.s.x.col(a), w.s.x.col(b)).norm() - w.s.radius(a) - w.s.radius(b) < alert) brute.insert({a, b});
+      }
+    EXPECT_EQ(found, brute);
+    EXPECT_GT(brute.size(), 100u);
+  }
+}
