@@ -70,7 +70,7 @@ void SOCFBJacobianInterior(const PetscReal x[3], const PetscReal y[3], PetscReal
 
 // Below l1 < kDegenerate w0 the formula loses its digits (a1 → 0 while P1 L_x → 0): use the
 // limit along (x + t e, y + t e) at t = kPath sqrt(w0), accurate to O(kPath).
-constexpr PetscReal kDegenerate = 1e-10, kPath = 1e-6;
+constexpr PetscReal kDegenerate = 1e-10, kPath = 1e-5;
 
 } // namespace
 

@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -84,8 +85,15 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
                               kRhoStrategies[is], &is, nullptr));
   PetscCall(PetscOptionsReal("-newton_rho", "Factor c of the rho strategy", "FCNewton",
                              rho_scale_, &rho_scale_, nullptr));
+  PetscCall(PetscOptionsReal("-newton_prox", "Proximal regularization s of the Newton matrix (0: none)",
+                             "FCNewton", prox_, &prox_, nullptr));
+  PetscCall(PetscOptionsReal("-newton_prox_min", "Floor of the proximal regularization",
+                             "FCNewton", prox_min_, &prox_min_, nullptr));
   PetscCall(setFromOptionsVariant(PetscOptionsObject));
   PetscOptionsHeadEnd();
+  PetscCheck(prox_ >= 0 && prox_min_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-%snewton_prox and -%snewton_prox_min must be non-negative", prefix_.c_str(),
+             prefix_.c_str());
   PetscCheck(rho_scale_ > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-%snewton_rho must be positive, got %g", prefix_.c_str(), (double)rho_scale_);
   rho_strategy_ = (RhoStrategy)is;
@@ -121,6 +129,9 @@ PetscErrorCode FCNewton::viewImpl(PetscViewer v) const {
   PetscCall(PetscViewerASCIIPrintf(v, "semismooth Newton on the %s function, rho %s (c = %g)\n",
                                    functionName(), kRhoStrategies[(int)rho_strategy_],
                                    (double)rho_scale_));
+  if (prox_ > 0)
+    PetscCall(PetscViewerASCIIPrintf(v, "proximal regularization s = %g (floor %g)\n", (double)prox_,
+                                     (double)prox_min_));
   PetscCall(viewVariant(v));
   PetscCall(PetscViewerASCIIPrintf(v,
                                    "last solve: %" PetscInt_FMT " function evaluations, %" PetscInt_FMT
@@ -243,6 +254,7 @@ PetscErrorCode FCNewton::FormJacobian(SNES, Vec r, Mat J, Mat, void *ctx) {
   PetscCall(self->computeU(r));
   PetscCall(VecGetLocalSize(self->p_->mu, &n));
   std::vector<PetscReal> AB(18 * n);
+  PetscReal fsq = 0;
   PetscCall(VecGetArrayRead(r, &ra));
   PetscCall(VecGetArrayRead(self->u_, &ua));
   PetscCall(VecGetArrayRead(self->p_->mu, &mua));
@@ -250,10 +262,26 @@ PetscErrorCode FCNewton::FormJacobian(SNES, Vec r, Mat J, Mat, void *ctx) {
     PetscReal F[3];
     self->contactFunction(mua[a], self->rho_.data() + 3 * a, ra + 3 * a, ua + 3 * a, F,
                           AB.data() + 18 * a, AB.data() + 18 * a + 9);
+    fsq += F[0] * F[0] + F[1] * F[1] + F[2] * F[2];
   }
   PetscCall(VecRestoreArrayRead(self->p_->mu, &mua));
   PetscCall(VecRestoreArrayRead(self->u_, &ua));
   PetscCall(VecRestoreArrayRead(r, &ra));
+  if (self->prox_ > 0) {
+    // B += A sigma (diagonal blocks only): the proximal term of W + sigma I.
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &fsq, 1, MPIU_REAL, MPIU_SUM, self->comm_));
+    const PetscReal fn = std::sqrt(fsq);
+    if (self->njac_ == 0) self->fnorm0_ = fn;
+    const PetscReal ratio = self->fnorm0_ > 0 ? fn / self->fnorm0_ : 0;
+    const PetscReal s = self->prox_ * std::clamp(ratio, std::min(self->prox_min_ / self->prox_, (PetscReal)1), (PetscReal)1);
+    self->s_last_ = s;
+    for (PetscInt a = 0; a < n; a++) {
+      PetscReal *A = AB.data() + 18 * a, *B = A + 9;
+      const PetscReal *rho = self->rho_.data() + 3 * a;
+      for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 3; i++) B[3 * j + i] += A[3 * j + i] * s / rho[j];
+    }
+  }
   PetscCall(FillJacobianPart(self->Wd_, self->Jd_, &self->diag_, AB));
   if (self->Wo_) PetscCall(FillJacobianPart(self->Wo_, self->Jo_, nullptr, AB));
   // The values changed behind J's back: assembling gives J a new state, so the PC refactors.

@@ -13,6 +13,10 @@
 //   -<p>newton_snes_*, -<p>newton_ksp_*, -<p>newton_pc_*   the SNES, its line search and KSP:
 //       default newtonls + bt (cubic backtracking on the merit ½‖F‖², slope F·J d) and
 //       preonly + lu; on more than one rank lu through MUMPS.
+//   -<p>newton_prox s, -<p>newton_prox_min s_min   regularize the Newton matrix as the first
+//       Newton step of the proximal problem (W + sigma I, q − sigma r_k) does: J + diag(A) sigma
+//       with sigma = s_k/rho per row, s_k = s clamp(‖F_k‖/‖F_0‖, s_min/s, 1). It makes J
+//       invertible where W is singular (redundant contacts sticking) and fades as F → 0.
 // Convergence: the common -<p>rtol/-<p>atol on the natural-map residual (FCSolver's test),
 // -<p>max_it Newton steps. The best iterate seen is returned when the solve fails.
 #pragma once
@@ -68,6 +72,9 @@ private:
   SNES snes_ = nullptr;
   RhoStrategy rho_strategy_ = RhoStrategy::spectral;
   PetscReal rho_scale_ = 1;
+  // Proximal regularization of the Newton matrix: J + diag(A) sigma, sigma_j = s/rho_j per row,
+  // s = prox_ * clamp(‖F‖/‖F_0‖, prox_min_/prox_, 1) (0: plain Newton).
+  PetscReal prox_ = 0, prox_min_ = 1e-10, fnorm0_ = 0, s_last_ = 0;
 
   // Per solve: the problem, J (W's structure), the work vector u = W r + q, the SeqBAIJ parts of W and J (diagonal and, in parallel, off-diagonal), rho per contact.
   const FCProblem *p_ = nullptr;
