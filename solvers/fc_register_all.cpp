@@ -5,6 +5,8 @@
 namespace delassus {
 
 std::unique_ptr<FCSolver> FCCreate_nsgs(MPI_Comm comm);
+std::unique_ptr<FCSolver> FCCreate_pjacobi(MPI_Comm comm);
+std::unique_ptr<FCSolver> FCCreate_apgd(MPI_Comm comm);
 std::unique_ptr<FCSolver> FCCreate_newton_ac(MPI_Comm comm);
 std::unique_ptr<FCSolver> FCCreate_newton_fb(MPI_Comm comm);
 std::unique_ptr<FCSolver> FCCreate_fallback(MPI_Comm comm);
@@ -16,6 +18,8 @@ PetscErrorCode FCRegisterAll() {
   done = true;
   PetscCall(FCLogEventsRegister());
   PetscCall(FCRegister("nsgs", FCCreate_nsgs));
+  PetscCall(FCRegister("pjacobi", FCCreate_pjacobi));
+  PetscCall(FCRegister("apgd", FCCreate_apgd));
   PetscCall(FCRegister("newton_ac", FCCreate_newton_ac));
   PetscCall(FCRegister("newton_fb", FCCreate_newton_fb));
   PetscCall(FCRegister("fallback", FCCreate_fallback));
