@@ -56,6 +56,7 @@ struct FCResult {
   PetscReal seconds = 0;
   std::vector<PetscReal> history;         // residual per iteration when monitored / recorded
   std::vector<PetscReal> history_seconds; // wall seconds at each history entry
+  std::vector<PetscInt> history_iterations; // iteration of each history entry (checks may skip some)
 };
 
 enum class FCResidualKind { plain, siconos };

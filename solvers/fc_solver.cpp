@@ -70,6 +70,7 @@ FCReason FCSolver::checkConvergence(PetscInt it, PetscReal scaled, PetscReal e,
   if (record_history_ || monitor_) {
     res->history.push_back(scaled);
     res->history_seconds.push_back(MPI_Wtime() - t_start_);
+    res->history_iterations.push_back(it);
   }
   if (monitor_)
     (void)PetscPrintf(comm_, "  %s %s it %4" PetscInt_FMT " residual %.6e error %.6e\n",

@@ -93,7 +93,8 @@ PetscErrorCode WriteHistory(const char *path, const FCResult &res) {
     PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "-fc_history_file: cannot write '%s'", path);
     std::fprintf(f, "iteration,residual,seconds\n");
     for (size_t k = 0; k < res.history.size(); k++)
-      std::fprintf(f, "%zu,%.17g,%.9g\n", k + 1, (double)res.history[k], (double)res.history_seconds[k]);
+      std::fprintf(f, "%" PetscInt_FMT ",%.17g,%.9g\n", res.history_iterations[k], (double)res.history[k],
+                   (double)res.history_seconds[k]);
     std::fclose(f);
   }
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -10,3 +10,7 @@ delassus_test(NAME fclib_dump_resolve
                       --delassus-fc $<TARGET_FILE:delassus-fc> --case ${CMAKE_SOURCE_DIR}/cases/verification/fc-dump.yaml
                       --out ${CMAKE_CURRENT_BINARY_DIR}/fc-dump
               LABELS fclib TIMEOUT 240)
+delassus_test(NAME delassus_fc_cli
+              COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py --delassus-fc $<TARGET_FILE:delassus-fc>
+                      --fclib-dir ${DELASSUS_FCLIB_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/cli
+              LABELS fclib TIMEOUT 240)
