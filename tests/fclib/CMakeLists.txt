@@ -14,3 +14,7 @@ delassus_test(NAME delassus_fc_cli
               COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.py --delassus-fc $<TARGET_FILE:delassus-fc>
                       --fclib-dir ${DELASSUS_FCLIB_DIR} --out ${CMAKE_CURRENT_BINARY_DIR}/cli
               LABELS fclib TIMEOUT 240)
+delassus_test(NAME fc_study_tools
+              COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_tools.py --delassus-fc $<TARGET_FILE:delassus-fc>
+                      --fclib-dir ${DELASSUS_FCLIB_DIR} --tools ${CMAKE_SOURCE_DIR}/tools --out ${CMAKE_CURRENT_BINARY_DIR}/tools
+              LABELS fclib tools TIMEOUT 240)
