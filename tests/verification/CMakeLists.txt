@@ -4,3 +4,5 @@ foreach(case sphere-at-rest column sliding incline dt-convergence collision peri
                 COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/verify.py ${case}
                 LABELS verification TIMEOUT 600)
 endforeach()
+delassus_test(NAME verification.bad-input COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.py
+              LABELS verification)
