@@ -34,7 +34,8 @@ PetscErrorCode FCResidualKnownU(const FCProblem &p, Vec r, Vec u, FCResidualKind
     PetscCall(VecNorm(r, NORM_2, &nr));
     PetscCall(VecNorm(u, NORM_2, &nu));
     const PetscReal d = std::max({nq, nr, nu});
-    *scaled = d > 0 ? *e / d : *e;
+    // An overflowed norm (a diverged iterate) must not divide the residual down to 0.
+    *scaled = !std::isfinite(d) ? PETSC_INFINITY : d > 0 ? *e / d : *e;
   }
   PetscCall(PetscLogEventEnd(FC_Residual, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);

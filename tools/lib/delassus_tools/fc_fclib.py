@@ -88,12 +88,18 @@ def natural_map(r, u, mu):
     s = mu * np.hypot(U[:, 1], U[:, 2])
     z = R - U
     z[:, 0] -= s
-    return float(np.linalg.norm(R - project_cone(z, mu)))
+    return norm((R - project_cone(z, mu)).ravel())
+
+
+def norm(x):
+    """2-norm without overflow (a diverged iterate of 1e160 must not give inf)."""
+    m = float(np.max(np.abs(x))) if len(x) else 0.0
+    return m * float(np.linalg.norm(x / m)) if m > 0 and np.isfinite(m) else m
 
 
 def residuals(problem, r):
     """(siconos, plain, e, u) of r: e/max(|q|,|r|,|u|), e/(1+|q|), e, u = W r + q."""
     u = problem.matvec(r) + problem.q
     e = natural_map(r, u, problem.mu)
-    d = max(np.linalg.norm(problem.q), np.linalg.norm(r), np.linalg.norm(u))
-    return (e / d if d > 0 else e), e / (1 + np.linalg.norm(problem.q)), e, u
+    d = max(norm(problem.q), norm(r), norm(u))
+    return (e / d if d > 0 else e), e / (1 + norm(problem.q)), e, u
