@@ -61,6 +61,10 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/src/main_delassus_fc.cpp)
   target_link_libraries(delassus-fc PRIVATE delassus_sim)
 endif()
 
+if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
