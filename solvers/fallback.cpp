@@ -99,11 +99,13 @@ protected:
       PetscCall(PetscLogEventBegin(FC_Fallback_Stage, 0, 0, 0, 0));
       PetscCall(stages_[k]->solve(p, r, u, &sr));
       PetscCall(PetscLogEventEnd(FC_Fallback_Stage, 0, 0, 0, 0));
-      total += sr.iterations;
       for (size_t i = 0; i < sr.history.size(); i++) {
         res->history.push_back(sr.history[i]);
         res->history_seconds.push_back(t0 + sr.history_seconds[i]);
+        if (i < sr.history_iterations.size())
+          res->history_iterations.push_back(total + sr.history_iterations[i]);
       }
+      total += sr.iterations;
       // Compare stages in the chain's residual (a stage may have been given another one).
       PetscReal scaled, e;
       PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));

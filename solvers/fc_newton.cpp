@@ -89,8 +89,14 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
                              "FCNewton", prox_, &prox_, nullptr));
   PetscCall(PetscOptionsReal("-newton_prox_min", "Floor of the proximal regularization",
                              "FCNewton", prox_min_, &prox_min_, nullptr));
+  PetscCall(PetscOptionsInt("-newton_ls_memory", "Merits remembered by the nonmonotone line search",
+                            "FCNewton", ls_memory_, &ls_memory_, nullptr));
+  PetscCall(PetscOptionsReal("-newton_ls_alpha", "Armijo constant of the nonmonotone line search",
+                             "FCNewton", ls_alpha_, &ls_alpha_, nullptr));
   PetscCall(setFromOptionsVariant(PetscOptionsObject));
   PetscOptionsHeadEnd();
+  PetscCheck(ls_memory_ >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-%snewton_ls_memory must be at least 1", prefix_.c_str());
   PetscCheck(prox_ >= 0 && prox_min_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-%snewton_prox and -%snewton_prox_min must be non-negative", prefix_.c_str(),
              prefix_.c_str());
@@ -107,7 +113,8 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
     PetscCall(SNESCreate(comm_, &snes_));
     PetscCall(SNESSetType(snes_, SNESNEWTONLS));
     PetscCall(SNESGetLineSearch(snes_, &ls));
-    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHBT));
+    PetscCall(SNESLineSearchSetType(ls, SNESLINESEARCHSHELL));
+    PetscCall(SNESLineSearchShellSetUserFunc(ls, NonmonotoneLineSearch, this));
     PetscCall(SNESGetKSP(snes_, &ksp));
     PetscCall(KSPSetType(ksp, KSPPREONLY));
     PetscCall(KSPGetPC(ksp, &pc));
@@ -130,8 +137,8 @@ PetscErrorCode FCNewton::viewImpl(PetscViewer v) const {
                                    functionName(), kRhoStrategies[(int)rho_strategy_],
                                    (double)rho_scale_));
   if (prox_ > 0)
-    PetscCall(PetscViewerASCIIPrintf(v, "proximal regularization s = %g (floor %g)\n", (double)prox_,
-                                     (double)prox_min_));
+    PetscCall(PetscViewerASCIIPrintf(v, "proximal regularization s = %g (floor %g, last %g)\n",
+                                     (double)prox_, (double)prox_min_, (double)s_last_));
   PetscCall(viewVariant(v));
   PetscCall(PetscViewerASCIIPrintf(v,
                                    "last solve: %" PetscInt_FMT " function evaluations, %" PetscInt_FMT
@@ -349,6 +356,7 @@ PetscErrorCode FCNewton::solveImpl(const FCProblem &p, Vec r, Vec u, FCResult *r
   best_residual_ = std::numeric_limits<PetscReal>::infinity();
   fc_reason_ = FCReason::iterating;
   nfunc_ = njac_ = nlin_ = 0;
+  merits_.clear();
   PetscCall(SNESSetFunction(snes_, F_, FormFunction, this));
   PetscCall(SNESSetJacobian(snes_, J_, J_, FormJacobian, this));
   PetscCall(SNESSetConvergenceTest(snes_, Converged, this, nullptr));

@@ -11,12 +11,17 @@
 //       rho = c, c/λmax(W_aa), or (c/W_aa,NN, c/λmax(W_aa,TT)) (split: AC only); c =
 //       -<p>newton_rho (default 1). Default spectral, Siconos' default.
 //   -<p>newton_snes_*, -<p>newton_ksp_*, -<p>newton_pc_*   the SNES, its line search and KSP:
-//       default newtonls + bt (cubic backtracking on the merit ½‖F‖², slope F·J d) and
-//       preonly + lu; on more than one rank lu through MUMPS.
+//       default newtonls + our nonmonotone line search ("shell", fc_newton_linesearch.cpp),
+//       preonly + lu; on more than one rank lu through MUMPS. PETSc's bt (cubic backtracking
+//       on the same merit ½‖F‖², slope F·J d), l2, basic, cp are there with
+//       -<p>newton_snes_linesearch_type.
+//   -<p>newton_ls_memory M (default 10), -<p>newton_ls_alpha a (1e-4)   the nonmonotone
+//       Armijo test ½‖F(r − λd)‖² ≤ max(last M merits) − a λ F·J d (M = 1: monotone Armijo).
 //   -<p>newton_prox s, -<p>newton_prox_min s_min   regularize the Newton matrix as the first
 //       Newton step of the proximal problem (W + sigma I, q − sigma r_k) does: J + diag(A) sigma
 //       with sigma = s_k/rho per row, s_k = s clamp(‖F_k‖/‖F_0‖, s_min/s, 1). It makes J
 //       invertible where W is singular (redundant contacts sticking) and fades as F → 0.
+//       Default s = 0.3 (newton_ac), 0.1 (newton_fb), s_min = 1e-10; s = 0 is plain Newton.
 // Convergence: the common -<p>rtol/-<p>atol on the natural-map residual (FCSolver's test),
 // -<p>max_it Newton steps. The best iterate seen is returned when the solve fails.
 #pragma once
@@ -31,7 +36,8 @@ namespace delassus {
 
 class FCNewton : public FCSolver {
 public:
-  explicit FCNewton(MPI_Comm comm) : FCSolver(comm) {}
+  // default_prox: the variant's default -<p>newton_prox (measured on the FCLIB problems).
+  FCNewton(MPI_Comm comm, PetscReal default_prox) : FCSolver(comm), prox_(default_prox) {}
   ~FCNewton() override;
 
 protected:
@@ -62,6 +68,7 @@ private:
   static PetscErrorCode FormJacobian(SNES snes, Vec r, Mat J, Mat P, void *ctx);
   static PetscErrorCode Converged(SNES snes, PetscInt it, PetscReal xnorm, PetscReal snorm,
                                   PetscReal fnorm, SNESConvergedReason *reason, void *ctx);
+  static PetscErrorCode NonmonotoneLineSearch(SNESLineSearch ls, void *ctx);
   static PetscErrorCode PreLinearSolve(KSP ksp, Vec b, Vec x, void *ctx);
   static PetscErrorCode PostLinearSolve(KSP ksp, Vec b, Vec x, void *ctx);
 
@@ -74,7 +81,10 @@ private:
   PetscReal rho_scale_ = 1;
   // Proximal regularization of the Newton matrix: J + diag(A) sigma, sigma_j = s/rho_j per row,
   // s = prox_ * clamp(‖F‖/‖F_0‖, prox_min_/prox_, 1) (0: plain Newton).
-  PetscReal prox_ = 0, prox_min_ = 1e-10, fnorm0_ = 0, s_last_ = 0;
+  PetscReal prox_, prox_min_ = 1e-10, fnorm0_ = 0, s_last_ = 0;
+  PetscInt ls_memory_ = 10;
+  PetscReal ls_alpha_ = 1e-4;
+  std::vector<PetscReal> merits_; // the last merit values, for the nonmonotone test
 
   // Per solve: the problem, J (W's structure), the work vector u = W r + q, the SeqBAIJ parts of W and J (diagonal and, in parallel, off-diagonal), rho per contact.
   const FCProblem *p_ = nullptr;

@@ -13,7 +13,7 @@ const char *const kRadii[] = {"ac", "jm"};
 
 class FCNewtonAC : public FCNewton {
 public:
-  using FCNewton::FCNewton;
+  explicit FCNewtonAC(MPI_Comm comm) : FCNewton(comm, 0.3) {}
 
 protected:
   void contactFunction(PetscReal mu, const PetscReal rho[3], const PetscReal r[3],

@@ -10,7 +10,7 @@ namespace {
 
 class FCNewtonFB : public FCNewton {
 public:
-  using FCNewton::FCNewton;
+  explicit FCNewtonFB(MPI_Comm comm) : FCNewton(comm, 0.1) {}
 
 protected:
   void contactFunction(PetscReal mu, const PetscReal rho[3], const PetscReal r[3],

@@ -224,3 +224,27 @@ TEST(Fallback, StopsAtTheFirstConvergedStage) {
   EXPECT_GT(rescued.res.iterations, 1);
   EXPECT_LE(NaturalMapResidual(d, rescued.r) / (1 + d.q.norm()), 1e-10);
 }
+
+TEST(NewtonSolvers, PlainNewtonFailsOnRedundantContacts) {
+  // Without the proximal term the Alart–Curnier Jacobian of the pyramid (111 contact rows, 78
+  // body dofs: W singular) is singular at r = 0 where all contacts stick: the solve must say
+  // why it stopped and hand back its best iterate (here the start), never garbage. (PETSc's own
+  // LU; MUMPS, the parallel default, copes with the singular matrix and converges.)
+  int size;
+  MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  if (size > 1) GTEST_SKIP() << "MUMPS factors the singular Jacobian";
+  const DenseProblem d = SpherePyramid(3, 0.3, 1e-3, 5);
+  const double r0 = NaturalMapResidual(d, VectorXd::Zero(d.q.size())) / (1 + d.q.norm());
+  Outcome o;
+  ASSERT_EQ(Solve(PETSC_COMM_WORLD, d, "newton_ac", {{"newton_prox", "0"}, {"max_it", "50"}}, &o), 0);
+  EXPECT_FALSE(FCReasonConverged(o.res.reason));
+  EXPECT_TRUE(o.res.reason == FCReason::diverged_line_search ||
+              o.res.reason == FCReason::diverged_linear_solve)
+      << FCReasonName(o.res.reason);
+  EXPECT_TRUE(o.r.allFinite());
+  const double mine = NaturalMapResidual(d, o.r) / (1 + d.q.norm());
+  EXPECT_LE(mine, r0);
+  EXPECT_NEAR(o.res.residual, mine, 1e-9 * mine);
+  // ... and with it (the default) the same problem is solved.
+  ExpectSolves(d, "newton_ac", {}, 1e-10, 40);
+}
