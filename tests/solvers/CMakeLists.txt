@@ -48,3 +48,22 @@ endforeach()
 delassus_test(NAME fc-matrix-coverage
               COMMAND ${FC_CHECK} --coverage --table ${FC_MATRIX_TABLE} --fclib-dir ${DELASSUS_FCLIB_DIR}
               LABELS solver-matrix TIMEOUT 60)
+
+# Under mpiexec -n 2 (besides the ranks = 2 rows of the table): the FCLIB load distributes W so
+# that one r has the same residual on 1 and 2 ranks; solvers whose iterates do not depend on the
+# partition give the same r after a fixed number of iterations. Add a solver to the list when
+# that holds for it (not for nsgs' hybrid sweep or a Newton with a parallel LU).
+set(FC_MPI_PROBLEMS ${DELASSUS_FCLIB_DIR}/KaplasTower-i1061-4.hdf5 ${DELASSUS_FCLIB_DIR}/GranularFCC-6x6x6-s1.hdf5)
+set(FC_RANK_INVARIANT_SOLVERS pjacobi apgd)
+set(FC_MPI ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_mpi.py)
+delassus_test(NAME fc-mpi.load-residual
+              COMMAND ${FC_MPI} load ${FC_MPI_PROBLEMS} --delassus-fc $<TARGET_FILE:delassus-fc>
+                      --mpiexec ${MPIEXEC_EXECUTABLE} --out ${CMAKE_CURRENT_BINARY_DIR}/mpi
+              LABELS mpi PROCESSORS 2 TIMEOUT 240)
+foreach(s IN LISTS FC_RANK_INVARIANT_SOLVERS)
+  delassus_test(NAME fc-mpi.invariant.${s}
+                COMMAND ${FC_MPI} invariant --solver ${s} --iterations 50 ${FC_MPI_PROBLEMS}
+                        --delassus-fc $<TARGET_FILE:delassus-fc> --mpiexec ${MPIEXEC_EXECUTABLE}
+                        --out ${CMAKE_CURRENT_BINARY_DIR}/mpi
+                LABELS mpi PROCESSORS 2 TIMEOUT 240)
+endforeach()
