@@ -62,6 +62,17 @@ def parse_monitor(text):
     return solves
 
 
+def petsc_error_message(stderr):
+    """The message of a PETSc error report: after the '--- Error Message ---' line PETSc prints
+    the error class (e.g. 'Floating point exception'), then the message itself."""
+    lines = [re.sub(r"^\[\d+\]PETSC ERROR: ", "", l).strip() for l in stderr.splitlines() if "PETSC ERROR:" in l]
+    for k, l in enumerate(lines):
+        if "Error Message" in l and k + 1 < len(lines):
+            nxt = lines[k + 2] if k + 2 < len(lines) and not lines[k + 2].startswith("See ") else ""
+            return f"{lines[k + 1]}: {nxt}" if nxt else lines[k + 1]
+    return (stderr.strip().splitlines() or ["?"])[0]
+
+
 def run(exe, files, options, ranks=1, mpiexec="mpiexec", timeout=None, check=True):
     """Runs delassus-fc -fc_json on files with options; returns (json objects, stdout, stderr, rc)."""
     cmd = [exe, "-fc_file", ",".join(files), "-fc_json"] + list(options)
