@@ -45,6 +45,9 @@ foreach(line IN LISTS fc_matrix_lines)
                 LABELS ${labels} PROCESSORS ${f_ranks} TIMEOUT 240)
 endforeach()
 
+delassus_test(NAME fc-python-residual
+              COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fc_fclib.py
+              LABELS solver-matrix TIMEOUT 60)
 delassus_test(NAME fc-matrix-coverage
               COMMAND ${FC_CHECK} --coverage --table ${FC_MATRIX_TABLE} --fclib-dir ${DELASSUS_FCLIB_DIR}
               LABELS solver-matrix TIMEOUT 60)
