@@ -11,6 +11,12 @@
  * formula delassus reports as "siconos"), info (0 = converged) and the median seconds per solve. */
 #include <fclib.h>
 
+#include "SiconosConfig.h"
+#ifdef SICONOS_INT64
+#define CS_LONG
+#endif
+#include <suitesparse/cs.h> /* Siconos keeps CSparseMatrix opaque: the struct is CXSparse's */
+
 #include "CSparseMatrix.h"
 #include "FrictionContactProblem.h"
 #include "Friction_cst.h"
@@ -60,7 +66,7 @@ static void project(double mu, double z[3]) {
 }
 
 /* e/max(|q|,|r|,|u|), e = |r - P_K(r - (u + [mu |u_T|, 0, 0]))| */
-static double residual(const fclib_local *p, const double *r) {
+static double residual(const struct fclib_local *p, const double *r) {
   const int n = p->W->m;
   double *u = malloc(sizeof(double) * n), e = 0, nq = 0, nr = 0, nu = 0;
   mult(p->W, r, p->q, u);
@@ -70,7 +76,11 @@ static double residual(const fclib_local *p, const double *r) {
     project(mu, z);
     for (int d = 0; d < 3; d++) e += (ra[d] - z[d]) * (ra[d] - z[d]);
   }
-  for (int i = 0; i < n; i++) nq += p->q[i] * p->q[i], nr += r[i] * r[i], nu += u[i] * u[i];
+  for (int i = 0; i < n; i++) {
+    nq += p->q[i] * p->q[i];
+    nr += r[i] * r[i];
+    nu += u[i] * u[i];
+  }
   free(u);
   double d = sqrt(nq);
   if (sqrt(nr) > d) d = sqrt(nr);
@@ -94,7 +104,7 @@ int main(int argc, char **argv) {
     fprintf(stderr, "siconos-fc: unknown solver %s (NSGS, NSN_AC, NSN_FB)\n", name);
     return 2;
   }
-  fclib_local *fp = fclib_read_local(file);
+  struct fclib_local *fp = fclib_read_local(file);
   if (!fp || fp->spacedim != 3 || fp->W->nz != -2) {
     fprintf(stderr, "siconos-fc: %s is not a 3D FCLIB local problem with W in compressed rows\n", file);
     return 1;

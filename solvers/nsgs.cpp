@@ -46,10 +46,13 @@ struct SweepData {
   PetscReal omega;
 };
 
+// c += B rb. The parentheses keep one add per block on each accumulator's dependency chain
+// (as PETSc's MatMult_SeqBAIJ_3 does): without them the sweep is latency-bound, 3x slower.
 inline void AddBlock(const PetscScalar *B, const PetscScalar *rb, PetscReal c[3]) {
-  c[0] += B[0] * rb[0] + B[3] * rb[1] + B[6] * rb[2];
-  c[1] += B[1] * rb[0] + B[4] * rb[1] + B[7] * rb[2];
-  c[2] += B[2] * rb[0] + B[5] * rb[1] + B[8] * rb[2];
+  const PetscReal r0 = rb[0], r1 = rb[1], r2 = rb[2];
+  c[0] += (B[0] * r0 + B[3] * r1 + B[6] * r2);
+  c[1] += (B[1] * r0 + B[4] * r1 + B[7] * r2);
+  c[2] += (B[2] * r0 + B[5] * r1 + B[8] * r2);
 }
 
 // One Gauss–Seidel sweep in place on r; returns the number of failed local solves.
@@ -84,7 +87,8 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r) {
 class CheckSchedule {
 public:
   CheckSchedule(PetscInt every, bool monitor, PetscReal rtol, PetscInt max_it)
-      : every_(every > 0 ? every : (monitor ? 1 : 0)), rtol_(rtol), max_it_(max_it) {}
+      : every_(every > 0 ? every : (monitor ? 1 : 0)), rtol_(rtol), max_it_(max_it),
+        next_(std::max<PetscInt>(every_, 1)) {}
   bool due(PetscInt it) const { return it >= next_ || it >= max_it_; }
   void checked(PetscInt it, PetscReal res) {
     PetscInt step = every_;
@@ -104,7 +108,7 @@ public:
 private:
   PetscInt every_;
   PetscReal rtol_;
-  PetscInt max_it_, next_ = 1, last_it_ = 0;
+  PetscInt max_it_, next_, last_it_ = 0;
   PetscReal last_res_ = 0;
 };
 

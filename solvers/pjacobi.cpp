@@ -5,7 +5,10 @@
 // local Coulomb solve (-fc_pjacobi_local, see fc_local.hpp) and the relaxed update
 // r_i ← ω r_i^local + (1 − ω) r_i (-fc_pjacobi_omega; projected onto K when ω > 1).
 // Contacts coupled through shared bodies make the plain Jacobi map (ω = 1) expansive for dense
-// packings, hence the default ω = 0.5. Iterations count MatMults.
+// packings, hence the default ω = 0.5; where it still diverges (many contacts per body, e.g.
+// stacked boxes and planks) the iteration stops with diverged_breakdown once the residual
+// exceeds -fc_pjacobi_divtol times the best one, and returns the best iterate (as on any
+// failure). Iterations count MatMults.
 #include "fc.hpp"
 #include "fc_cone.hpp"
 #include "fc_local.hpp"
@@ -27,17 +30,22 @@ protected:
     PetscCall(FCLocalOptions(PetscOptionsObject, "pjacobi", &local_, &prm_));
     PetscCall(PetscOptionsReal("-pjacobi_omega", "Relaxation factor", "FCPJacobi", omega_,
                                &omega_, nullptr));
+    PetscCall(PetscOptionsReal("-pjacobi_divtol",
+                               "Stop as diverged when the residual exceeds this times the best one",
+                               "FCPJacobi", divtol_, &divtol_, nullptr));
     PetscOptionsHeadEnd();
     PetscCheck(omega_ > 0 && omega_ < 2, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "-%spjacobi_omega must lie in (0, 2), got %g", prefix_.c_str(), (double)omega_);
+    PetscCheck(divtol_ > 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "-%spjacobi_divtol must be > 1, got %g", prefix_.c_str(), (double)divtol_);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
   PetscErrorCode viewImpl(PetscViewer v) const override {
     PetscFunctionBeginUser;
-    PetscCall(PetscViewerASCIIPrintf(v, "local solver %s (tol %g, max_it %" PetscInt_FMT "), omega %g\n",
+    PetscCall(PetscViewerASCIIPrintf(v, "local solver %s (tol %g, max_it %" PetscInt_FMT "), omega %g, divtol %g\n",
                                      FCLocalKindNames[(int)local_], (double)prm_.tol,
-                                     prm_.max_it, (double)omega_));
+                                     prm_.max_it, (double)omega_, (double)divtol_));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
@@ -51,11 +59,20 @@ protected:
     const PetscInt n = (PetscInt)blocks.size();
     FCReason reason = FCReason::iterating;
     PetscInt it = 0, failed = 0;
+    PetscReal best_res = PETSC_MAX_REAL;
+    Vec best;
+    PetscCall(VecDuplicate(r, &best));
+    PetscReal scaled = 0, e = 0;
     for (;;) {
-      PetscReal scaled, e;
       PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e)); // u = W r + q
       reason = checkConvergence(it, scaled, e, res);
+      if (reason == FCReason::iterating && scaled > divtol_ * best_res)
+        reason = FCReason::diverged_breakdown;
       if (reason != FCReason::iterating) break;
+      if (scaled < best_res) {
+        best_res = scaled;
+        PetscCall(VecCopy(r, best));
+      }
       const PetscScalar *ua, *mua;
       PetscScalar *ra;
       PetscCall(PetscLogEventBegin(FC_PJacobi_Local, 0, 0, 0, 0));
@@ -83,6 +100,9 @@ protected:
       PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPIU_INT, MPI_SUM, comm_));
       if (failed) reason = FCReason::diverged_local;
     }
+    // hand on the best iterate (scaled is the residual of the current r)
+    if (!FCReasonConverged(reason) && best_res < scaled) PetscCall(VecCopy(best, r));
+    PetscCall(VecDestroy(&best));
     res->iterations = it;
     res->reason = reason;
     PetscFunctionReturn(PETSC_SUCCESS);
@@ -91,7 +111,7 @@ protected:
 private:
   FCLocalKind local_ = FCLocalKind::hybrid;
   FCLocalParams prm_;
-  PetscReal omega_ = 0.5;
+  PetscReal omega_ = 0.5, divtol_ = 1e4;
 };
 
 } // namespace

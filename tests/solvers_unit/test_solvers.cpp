@@ -171,7 +171,8 @@ TEST(Solvers, SameResidualOnAnyNumberOfRanks) {
     const double mine = NaturalMapResidual(d, world.r) / (1 + d.q.norm());
     EXPECT_NEAR(world.res.residual, mine, 1e-9 * mine + 1e-12) << c.label;
     if (c.type != "nsgs") {
-      EXPECT_NEAR((double)world.res.iterations, (double)self.res.iterations, 1) << c.label;
+      // rounding in the reductions may move apgd's restarts and backtracking a little
+      EXPECT_NEAR((double)world.res.iterations, (double)self.res.iterations, 1 + 0.02 * self.res.iterations) << c.label;
       EXPECT_LE((world.r - self.r).norm(), 1e-6 * self.r.norm()) << c.label;
     }
   }
