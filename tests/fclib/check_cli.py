@@ -8,21 +8,14 @@ import csv
 import os
 import shutil
 import subprocess
-import sys
 
 import h5py
 import numpy as np
 
-from delassus_tools import fc_fclib, fc_run
+from delassus_tools import fc_checks, fc_fclib, fc_run
 
 KEYS = {"file", "type", "contacts", "iterations", "residual", "residual_siconos", "reason", "converged", "seconds"}
-failures = []
-
-
-def check(cond, msg):
-    print(("ok   " if cond else "FAIL ") + msg)
-    if not cond:
-        failures.append(msg)
+check = fc_checks.Checks()
 
 
 def run(exe, args):
@@ -139,10 +132,7 @@ def main():
     expect_error(exe, ["-fc_file", ",".join(P[:2]), "-fc_write_solution", os.path.join(out, "one.hdf5")],
                  "one path per -fc_file", "one -fc_write_solution path for two files")
     expect_error(exe, ["-fc_file", P[0], "-fc_type", "nosuch"], "unknown frictional-contact solver type", "unknown type")
-    if failures:
-        print(f"{len(failures)} check(s) failed")
-        sys.exit(1)
-    print("OK")
+    check.finish()
 
 
 if __name__ == "__main__":

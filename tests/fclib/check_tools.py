@@ -12,15 +12,9 @@ import sys
 
 import numpy as np
 
-from delassus_tools import fc_run, fc_study
+from delassus_tools import fc_checks, fc_run, fc_study
 
-failures = []
-
-
-def check(cond, msg):
-    print(("ok   " if cond else "FAIL ") + msg)
-    if not cond:
-        failures.append(msg)
+check = fc_checks.Checks()
 
 
 def png_ok(path):
@@ -120,10 +114,7 @@ def main():
     p = subprocess.run(fh + ["--history", hist + ".csv", "--monitor", log, "--label", "csv", "--label", "log",
                              "--out", hist + "-files.png"], capture_output=True, text=True, env=env, timeout=100)
     check(p.returncode == 0 and png_ok(hist + "-files.png"), "fc-history from a history CSV and a monitor log")
-    if failures:
-        print(f"{len(failures)} check(s) failed")
-        sys.exit(1)
-    print("OK")
+    check.finish()
 
 
 if __name__ == "__main__":

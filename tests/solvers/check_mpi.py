@@ -14,15 +14,9 @@ import sys
 
 import numpy as np
 
-from delassus_tools import fc_fclib, fc_run
+from delassus_tools import fc_checks, fc_fclib, fc_run
 
-failures = []
-
-
-def check(cond, msg):
-    print(("ok   " if cond else "FAIL ") + msg)
-    if not cond:
-        failures.append(msg)
+check = fc_checks.Checks()
 
 
 def run(a, files, opts, ranks):
@@ -83,9 +77,7 @@ def main():
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     load(a) if a.mode == "load" else invariant(a)
-    if failures:
-        sys.exit(f"FAIL: {len(failures)} check(s)")
-    print("OK")
+    check.finish()
 
 
 if __name__ == "__main__":
