@@ -33,8 +33,10 @@ endfunction()
 function(delassus_gtest target)
   add_executable(${target} ${ARGN} ${CMAKE_SOURCE_DIR}/tests/gtest_petsc_main.cpp)
   target_link_libraries(${target} PRIVATE delassus_sim GTest::gtest)
-  gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_BINARY_DIR}
-                       PROPERTIES ENVIRONMENT "${DELASSUS_TEST_ENV}" TIMEOUT 300)
+  # Discovery at test time (not build time): MPI start-up under the sanitizers is slow and
+  # needs the test environment (ASAN_OPTIONS, Open MPI as root).
+  gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_MODE PRE_TEST
+                       DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "${DELASSUS_TEST_ENV}" TIMEOUT 300)
 endfunction()
 
 file(GLOB DELASSUS_TEST_AREAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
