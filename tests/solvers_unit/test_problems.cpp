@@ -173,6 +173,27 @@ PetscErrorCode MakeFCProblem(MPI_Comm comm, const DenseProblem &d, const char *n
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode SolveDense(MPI_Comm comm, const DenseProblem &d, const std::string &type,
+                          const std::string &prefix, const OptionList &options, SolveResult *out) {
+  delassus::FCProblem p;
+  std::unique_ptr<delassus::FCSolver> s;
+  Vec r, u;
+  PetscFunctionBeginUser;
+  PetscCall(MakeFCProblem(comm, d, type.c_str(), &p));
+  PetscCall(delassus::FCSolverCreate(comm, type.c_str(), &s));
+  for (auto &kv : options)
+    PetscCall(PetscOptionsSetValue(nullptr, ("-" + prefix + kv.first).c_str(), kv.second.c_str()));
+  PetscCall(s->setFromOptions(prefix.c_str()));
+  for (auto &kv : options) PetscCall(PetscOptionsClearValue(nullptr, ("-" + prefix + kv.first).c_str()));
+  PetscCall(MatCreateVecs(p.W, &r, &u));
+  PetscCall(s->solve(p, r, u, &out->res));
+  out->r = Gather(r);
+  PetscCall(VecDestroy(&r));
+  PetscCall(VecDestroy(&u));
+  PetscCall(delassus::FCProblemDestroy(&p));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 VectorXd Gather(Vec v) {
   Vec all;
   VecScatter sc;

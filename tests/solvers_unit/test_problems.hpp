@@ -8,6 +8,9 @@
 
 #include <Eigen/Dense>
 
+#include <memory>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace fctest {
@@ -58,6 +61,17 @@ DenseProblem BoxesOnPlane(bool stack, double vx, double mu, double dt);
 // The dense problem as an FCProblem on comm (contacts split over the ranks).
 PetscErrorCode MakeFCProblem(MPI_Comm comm, const DenseProblem &d, const char *name,
                              delassus::FCProblem *p);
+// Solver options as (name without the leading "-" and prefix, value) pairs.
+using OptionList = std::vector<std::pair<std::string, std::string>>;
+struct SolveResult {
+  delassus::FCResult res;
+  VectorXd r; // gathered on every rank
+};
+// Creates a solver of `type`, sets `options` under `prefix` (and clears them again, so tests
+// do not leak options into each other), solves d on comm from r = 0 and gathers r.
+PetscErrorCode SolveDense(MPI_Comm comm, const DenseProblem &d, const std::string &type,
+                          const std::string &prefix, const OptionList &options, SolveResult *out);
+
 // All of a distributed Vec on every rank.
 VectorXd Gather(Vec v);
 // The tests' own natural-map residual e(r) = ‖r − P_K(r − (u + s))‖ with u = W r + q (dense).

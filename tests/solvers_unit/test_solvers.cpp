@@ -17,35 +17,16 @@ namespace {
 
 struct Config {
   std::string label, type;
-  std::vector<std::pair<std::string, std::string>> options;
+  OptionList options;
 };
 
-struct Outcome {
-  FCResult res;
-  VectorXd r;
-};
+using Outcome = SolveResult;
 
 PetscErrorCode RunSolver(MPI_Comm comm, const DenseProblem &d, const Config &c, double rtol,
                          Outcome *out) {
-  FCProblem p;
-  std::unique_ptr<FCSolver> s;
-  Vec r, u;
-  PetscFunctionBeginUser;
-  PetscCall(MakeFCProblem(comm, d, c.label.c_str(), &p));
-  PetscCall(FCSolverCreate(comm, c.type.c_str(), &s));
-  std::vector<std::pair<std::string, std::string>> all = {
-      {"rtol", std::to_string(rtol)}, {"max_it", "50000"}, {"on_failure", "continue"}};
+  OptionList all = {{"rtol", std::to_string(rtol)}, {"max_it", "50000"}, {"on_failure", "continue"}};
   all.insert(all.end(), c.options.begin(), c.options.end());
-  for (auto &kv : all) PetscCall(PetscOptionsSetValue(nullptr, ("-ut_" + kv.first).c_str(), kv.second.c_str()));
-  PetscCall(s->setFromOptions("ut_"));
-  for (auto &kv : all) PetscCall(PetscOptionsClearValue(nullptr, ("-ut_" + kv.first).c_str()));
-  PetscCall(MatCreateVecs(p.W, &r, &u));
-  PetscCall(s->solve(p, r, u, &out->res));
-  out->r = Gather(r);
-  PetscCall(VecDestroy(&r));
-  PetscCall(VecDestroy(&u));
-  PetscCall(FCProblemDestroy(&p));
-  PetscFunctionReturn(PETSC_SUCCESS);
+  return SolveDense(comm, d, c.type, "ut_", all, out);
 }
 
 // Solves, then checks convergence with the tests' own residual (plain scaling).
