@@ -89,6 +89,8 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
                              "FCNewton", prox_, &prox_, nullptr));
   PetscCall(PetscOptionsReal("-newton_prox_min", "Floor of the proximal regularization",
                              "FCNewton", prox_min_, &prox_min_, nullptr));
+  PetscCall(PetscOptionsReal("-newton_prox_power", "Exponent p of s_k = s (|F_k|/|F_0|)^p",
+                             "FCNewton", prox_power_, &prox_power_, nullptr));
   PetscCall(PetscOptionsInt("-newton_ls_memory", "Merits remembered by the nonmonotone line search",
                             "FCNewton", ls_memory_, &ls_memory_, nullptr));
   PetscCall(PetscOptionsReal("-newton_ls_alpha", "Armijo constant of the nonmonotone line search",
@@ -280,7 +282,7 @@ PetscErrorCode FCNewton::FormJacobian(SNES, Vec r, Mat J, Mat, void *ctx) {
     const PetscReal fn = std::sqrt(fsq);
     if (self->njac_ == 0) self->fnorm0_ = fn;
     const PetscReal ratio = self->fnorm0_ > 0 ? fn / self->fnorm0_ : 0;
-    const PetscReal s = self->prox_ * std::clamp(ratio, std::min(self->prox_min_ / self->prox_, (PetscReal)1), (PetscReal)1);
+    const PetscReal s = self->prox_ * std::clamp(std::pow(ratio, self->prox_power_), std::min(self->prox_min_ / self->prox_, (PetscReal)1), (PetscReal)1);
     self->s_last_ = s;
     for (PetscInt a = 0; a < n; a++) {
       PetscReal *A = AB.data() + 18 * a, *B = A + 9;

@@ -19,7 +19,9 @@
 //       Armijo test ½‖F(r − λd)‖² ≤ max(last M merits) − a λ F·J d (M = 1: monotone Armijo).
 //   -<p>newton_prox s, -<p>newton_prox_min s_min   regularize the Newton matrix as the first
 //       Newton step of the proximal problem (W + sigma I, q − sigma r_k) does: J + diag(A) sigma
-//       with sigma = s_k/rho per row, s_k = s clamp(‖F_k‖/‖F_0‖, s_min/s, 1). It makes J
+//       with sigma = s_k/rho per row, s_k = s clamp((‖F_k‖/‖F_0‖)^p, s_min/s, 1) (p =
+//       -<p>newton_prox_power, default 1; p = 2 saves steps on easy problems, fails on some hard
+//       ones: GranularFCC for AC, Capsules-i101 for FB). It makes J
 //       invertible where W is singular (redundant contacts sticking) and fades as F → 0.
 //       Default s = 0.3 (newton_ac), 0.1 (newton_fb), s_min = 1e-10; s = 0 is plain Newton.
 // Convergence: the common -<p>rtol/-<p>atol on the natural-map residual (FCSolver's test),
@@ -80,8 +82,8 @@ private:
   RhoStrategy rho_strategy_ = RhoStrategy::spectral;
   PetscReal rho_scale_ = 1;
   // Proximal regularization of the Newton matrix: J + diag(A) sigma, sigma_j = s/rho_j per row,
-  // s = prox_ * clamp(‖F‖/‖F_0‖, prox_min_/prox_, 1) (0: plain Newton).
-  PetscReal prox_, prox_min_ = 1e-10, fnorm0_ = 0, s_last_ = 0;
+  // s = prox_ * clamp((‖F‖/‖F_0‖)^prox_power_, prox_min_/prox_, 1) (0: plain Newton).
+  PetscReal prox_, prox_min_ = 1e-10, prox_power_ = 1, fnorm0_ = 0, s_last_ = 0;
   PetscInt ls_memory_ = 10;
   PetscReal ls_alpha_ = 1e-4;
   std::vector<PetscReal> merits_; // the last merit values, for the nonmonotone test
