@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace delassus {
 
@@ -33,6 +34,21 @@ public:
     (void)w, (void)out;
     return PETSC_SUCCESS;
   }
+  // Checkpoint: the case's own state (stage, counters, accumulators). loadState runs after
+  // build() and after the world's state was restored; it re-derives what follows from the
+  // stage and the options (gravity, driven velocities, forces).
+  virtual PetscErrorCode saveState(std::vector<char> *bytes) const {
+    bytes->clear();
+    return PETSC_SUCCESS;
+  }
+  virtual PetscErrorCode loadState(World *w, const std::vector<char> &bytes) {
+    (void)w, (void)bytes;
+    return PETSC_SUCCESS;
+  }
+  // A short word for progress lines (the stage), and whether the case ends the run itself
+  // (then -run_steps/-run_t_end are optional limits).
+  virtual std::string status() const { return {}; }
+  virtual bool endsRun() const { return false; }
   std::string name;
 };
 

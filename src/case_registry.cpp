@@ -8,6 +8,7 @@ namespace delassus {
 
 std::unique_ptr<Case> CaseCreate_spheres();
 std::unique_ptr<Case> CaseCreate_packing();
+std::unique_ptr<Case> CaseCreate_split_bottom();
 
 static std::map<std::string, CaseFactory> &cases() {
   static std::map<std::string, CaseFactory> m;
@@ -26,6 +27,7 @@ PetscErrorCode CaseRegisterAll() {
   done = true;
   PetscCall(CaseRegister("spheres", CaseCreate_spheres));
   PetscCall(CaseRegister("packing", CaseCreate_packing));
+  PetscCall(CaseRegister("split_bottom", CaseCreate_split_bottom));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

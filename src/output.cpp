@@ -40,11 +40,124 @@ PetscErrorCode Output::open() {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // every HDF5 call's result is checked here
   file_ = H5Fcreate(part_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
   PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot create %s", part_.c_str());
+  PetscCall(writeOptions());
+  PetscCall(H5WriteAttrInt(file_, "complete", 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Output::writeOptions() {
   char *all;
+  PetscFunctionBeginUser;
+  if (H5Lexists(file_, "options", H5P_DEFAULT) > 0) H5Ldelete(file_, "options", H5P_DEFAULT);
   PetscCall(PetscOptionsGetAll(nullptr, &all));
   PetscCall(H5WriteString(file_, "options", all));
   PetscCall(PetscFree(all));
-  PetscCall(H5WriteAttrInt(file_, "complete", 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+namespace {
+
+// StepRecord member by member (its vector rules out a plain memcpy).
+void putRecord(const StepRecord &r, ByteWriter *o) {
+  o->put<int64_t>(r.step);
+  for (double v : {r.t, r.lambda, r.piston_z, r.piston_vz, r.kinetic}) o->put(v);
+  for (PetscInt v : {r.n_contacts, r.n_closed, r.fc_iterations}) o->put<int64_t>(v);
+  o->put(r.fc_residual);
+  o->put(r.fc_reason);
+  for (double v : {r.seconds_detect, r.seconds_assemble, r.seconds_solve, r.seconds_update, r.seconds_total})
+    o->put(v);
+  o->putVector(r.plane_force);
+  o->put(r.piston_force);
+}
+
+PetscErrorCode getRecord(ByteReader *in, StepRecord *r) {
+  int64_t i64[4];
+  PetscFunctionBeginUser;
+  PetscCall(in->get(&i64[0]));
+  r->step = (PetscInt)i64[0];
+  for (double *v : {&r->t, &r->lambda, &r->piston_z, &r->piston_vz, &r->kinetic}) PetscCall(in->get(v));
+  for (int k = 1; k < 4; k++) PetscCall(in->get(&i64[k]));
+  r->n_contacts = (PetscInt)i64[1], r->n_closed = (PetscInt)i64[2], r->fc_iterations = (PetscInt)i64[3];
+  PetscCall(in->get(&r->fc_residual));
+  PetscCall(in->get(&r->fc_reason));
+  for (double *v : {&r->seconds_detect, &r->seconds_assemble, &r->seconds_solve, &r->seconds_update,
+                    &r->seconds_total})
+    PetscCall(in->get(v));
+  PetscCall(in->getVector(&r->plane_force));
+  PetscCall(in->get(&r->piston_force));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace
+
+PetscErrorCode Output::saveState(ByteWriter *o) {
+  PetscFunctionBeginUser;
+  PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_ORDER, "Output::saveState: the output file is not open");
+  o->put<uint64_t>(ts_.size());
+  for (const StepRecord &r : ts_) putRecord(r, o);
+  o->put<uint64_t>(extra_.size());
+  for (const auto &[name, v] : extra_) {
+    o->putString(name);
+    o->putVector(v);
+  }
+  o->put<uint64_t>(snaps_.size());
+  for (const Snap &sn : snaps_) {
+    o->put(sn.t);
+    o->put<int64_t>(sn.n);
+  }
+  o->put<int64_t>(last_snapshot_step_);
+  o->put<uint64_t>(nplanes_);
+  // The partial file as it is on disk after a flush: snapshots and fields written so far.
+  PetscCheck(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot flush %s",
+             part_.c_str());
+  std::ifstream f(part_, std::ios::binary);
+  PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "cannot read %s for the checkpoint", part_.c_str());
+  std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  o->putVector(bytes);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Output::loadState(ByteReader *in) {
+  uint64_t n;
+  int64_t i64;
+  PetscFunctionBeginUser;
+  PetscCall(in->get(&n));
+  ts_.resize(n);
+  for (StepRecord &r : ts_) PetscCall(getRecord(in, &r));
+  PetscCall(in->get(&n));
+  extra_.clear();
+  for (uint64_t k = 0; k < n; k++) {
+    std::string name;
+    PetscCall(in->getString(&name));
+    PetscCall(in->getVector(&extra_[name]));
+  }
+  PetscCall(in->get(&n));
+  snaps_.resize(n);
+  for (Snap &sn : snaps_) {
+    PetscCall(in->get(&sn.t));
+    PetscCall(in->get(&i64));
+    sn.n = (PetscInt)i64;
+  }
+  PetscCall(in->get(&i64));
+  last_snapshot_step_ = (PetscInt)i64;
+  PetscCall(in->get(&n));
+  nplanes_ = n;
+  std::vector<char> bytes;
+  PetscCall(in->getVector(&bytes));
+  std::error_code ec;
+  std::filesystem::create_directories(dir_, ec);
+  PetscCheck(!ec, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot create output directory %s: %s", dir_.c_str(),
+             ec.message().c_str());
+  {
+    std::ofstream f(part_, std::ios::binary | std::ios::trunc);
+    f.write(bytes.data(), (std::streamsize)bytes.size());
+    PetscCheck(f.good(), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", part_.c_str());
+  }
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  file_ = H5Fopen(part_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot reopen %s restored from the checkpoint",
+             part_.c_str());
+  PetscCall(writeOptions());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

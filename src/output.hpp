@@ -3,6 +3,7 @@
 // root attribute complete = 1; a failed run removes the .part file.
 #pragma once
 
+#include "checkpoint.hpp"
 #include "step.hpp"
 #include "world.hpp"
 
@@ -24,14 +25,21 @@ public:
   // Extra per-step series (for example packing fraction), written under /timeseries.
   void recordExtra(const std::string &name, double v) { extra_[name].push_back(v); }
   PetscErrorCode snapshot(const World &w, double lambda, bool force = false);
+  // Checkpoint: the series so far, the snapshot list and the bytes of the partial file
+  // (flushed first). loadState replaces open() on restart: it rewrites the file from the saved
+  // bytes, reopens it and replaces /options with this run's options.
+  PetscErrorCode saveState(ByteWriter *o);
+  PetscErrorCode loadState(ByteReader *in);
   PetscErrorCode close();  // complete: timeseries, attribute, rename, XDMF
   PetscErrorCode abort();  // failed run: remove the partial file
   hid_t file() const { return file_; }
   const std::string &path() const { return path_; }
+  const std::string &dir() const { return dir_; }
   PetscInt snapshotEvery() const { return every_; }
 
 private:
   PetscErrorCode writeXdmf() const;
+  PetscErrorCode writeOptions();
   std::string dir_, name_, path_, part_;
   PetscInt every_ = 100;
   hid_t file_ = -1;

@@ -1,0 +1,64 @@
+#!/usr/bin/python3
+"""Shears the prepared tiny cell (restart from the sb_prepare checkpoint) and checks:
+  - glued grains move exactly as prescribed: -v_shear e_y left of lx/2, +v_shear e_y right of it;
+  - the mean normal force on the bottom balances F_pist = p lx ly within 5%;
+  - v_y(x) (window mean over z, mass weighted) is antisymmetric about lx/2: the antisymmetric part
+    dominates, and the grains at the walls follow the walls;
+  - the stress from the impulses balances the piston: the volume integral of sigma_zz over the
+    granular region equals F_pist H within 6% (the side walls carry a fluctuating share)."""
+import os
+
+import h5py
+import numpy as np
+
+from sbtest import PREP, TINY, WORK, check, done, run, timeseries
+
+d = os.path.join(WORK, "shear")
+run(d, ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-output_dir", "out",
+        "-output_snapshot_every", "60"])
+path = f"{d}/out/run.h5"
+ts = timeseries(path)
+lx, ly, p, v = 0.016, 0.006, 500.0, 0.007
+F = p * lx * ly
+sh = ts["stage"] >= 3
+check(sh.sum() > 300, f"{sh.sum()} shear steps")
+with h5py.File(path, "r") as f:
+    t_shear = ts["t"][sh][0] - (ts["t"][1] - ts["t"][0])
+    snaps = sorted((g for g in f["snapshots"].values() if g.attrs["t"] > t_shear + 1e-12), key=lambda g: g.attrs["t"])
+    check(len(snaps) >= 2, f"{len(snaps)} snapshots during the shear")
+    a, b = snaps[0], snaps[-1]
+    kind = a["kind"][...]
+    glued = kind == 1
+    xa, xb = a["x"][...][glued], b["x"][...][glued]
+    dt_snap = b.attrs["t"] - a.attrs["t"]
+    sign = np.where(xa[:, 0] < lx / 2, -1.0, 1.0)
+    dy = xb[:, 1] - xa[:, 1] - sign * v * dt_snap
+    dy -= ly * np.round(dy / ly)
+    err = max(np.abs(dy).max(), np.abs(xb[:, [0, 2]] - xa[:, [0, 2]]).max())
+    check(err < 1e-12, f"{glued.sum()} glued grains moved by -/+ v_shear t along y over {dt_snap:.4f} s "
+          f"(largest deviation {err:.2e} m)")
+    check((sign < 0).sum() == (sign > 0).sum(), "as many glued grains left as right of the split")
+    va, vb = a["v"][...][glued], b["v"][...][glued]
+    check(np.allclose(vb, np.stack([0 * sign, sign * v, 0 * sign], 1), atol=1e-15), "glued grains carry v = -/+ v_shear e_y")
+
+    fb = ts["bottom_force"][sh].mean()
+    check(abs(fb / F - 1) < 0.05, f"mean bottom force during the shear {fb:.5g} N vs F_pist {F:.5g} N "
+          f"({100 * (fb / F - 1):+.1f}%)")
+
+    fg = f["fields"]
+    w = fg["window_0"]
+    vy, m = w["v"][..., 1], w["mass"][...]
+    prof = np.nansum(vy * m, axis=0) / m.sum(axis=0) / v
+    anti, sym = 0.5 * (prof - prof[::-1]), 0.5 * (prof + prof[::-1])
+    ra, rs = np.sqrt(np.mean(anti ** 2)), np.sqrt(np.mean(sym ** 2))
+    print("v_y(x)/v_shear:", np.round(prof, 2))
+    check(ra > 3 * rs, f"v_y(x) antisymmetric about lx/2: r.m.s. antisymmetric part {ra:.3f}, symmetric {rs:.3f}")
+    check(prof[0] < -0.5 and prof[-1] > 0.5, f"grains at the walls follow them: v_y {prof[0]:.2f} / {prof[-1]:.2f}")
+    s, V, H = w["sigma"][...], w.attrs["cell_volume"], w.attrs["H"]
+    szz = s[..., 2, 2].sum() * V / (lx * ly * H)
+    check(abs(szz / p - 1) < 0.06, f"volume mean of sigma_zz {szz:.1f} Pa vs piston pressure {p} Pa "
+          f"({100 * (szz / p - 1):+.1f}%)")
+    check(abs(w["sigma_kinetic"][..., 2, 2].sum() * V / (lx * ly * H)) < 1e-3 * p, "kinetic stress negligible (quasi-static)")
+    for k in ("lx", "ly", "r_max", "v_shear", "gravity", "pressure", "H"):
+        check(k in fg.attrs, f"/fields has attribute {k}")
+done()
