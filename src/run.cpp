@@ -1,10 +1,12 @@
 #include "run.hpp"
 
 #include "case.hpp"
+#include "checkpoint.hpp"
 #include "output.hpp"
 #include "step.hpp"
 
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -59,7 +61,7 @@ struct RunControl {
   PetscBool until_rest = PETSC_FALSE;
 };
 
-PetscErrorCode RunControlFromOptions(RunControl *rc) {
+PetscErrorCode RunControlFromOptions(RunControl *rc, bool case_ends_run) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, "run_", "Run control", "Run");
   PetscCall(PetscOptionsInt("-steps", "Number of steps (-1: not a limit)", "Run", rc->steps, &rc->steps, nullptr));
@@ -73,7 +75,7 @@ PetscErrorCode RunControlFromOptions(RunControl *rc) {
   PetscCall(PetscOptionsReal("-progress_seconds", "Wall seconds between progress lines (0: none)", "Run",
                              rc->progress_seconds, &rc->progress_seconds, nullptr));
   PetscOptionsEnd();
-  PetscCheck(rc->steps >= 0 || rc->t_end > 0 || rc->until_rest, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
+  PetscCheck(case_ends_run || rc->steps >= 0 || rc->t_end > 0 || rc->until_rest, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
              "the run has no end: give -run_steps, -run_t_end or -run_until_rest");
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -82,6 +84,96 @@ bool AtRest(const World &w, double vmax) {
   for (PetscInt b = 0; b < w.s.size(); b++)
     if (w.s.kind[b] == BodyKind::mobile && w.s.v.col(b).norm() > vmax) return false;
   return !w.piston.active || std::fabs(w.piston.vz) <= vmax;
+}
+
+// -checkpoint_every k (steps; 0: only at the end), -checkpoint_dir (default <output dir>/checkpoint;
+// giving it or k > 0 turns checkpointing on), -checkpoint_restart [dir] (continue from the newest
+// valid slot of dir, default -checkpoint_dir), -checkpoint_kill_at_step s (tests: the process
+// kills itself with SIGKILL after step s, before that step's checkpoint, like a crash).
+struct CheckpointControl {
+  PetscInt every = 0, kill_at_step = -1;
+  bool enabled = false, restart = false;
+  std::string dir, restart_dir;
+  uint64_t sequence = 0;
+  PetscInt step0 = 0; // first step of the run as started (kept across restarts)
+};
+
+PetscErrorCode CheckpointControlFromOptions(const std::string &output_dir, CheckpointControl *cc) {
+  char dir[PETSC_MAX_PATH_LEN] = "", rdir[PETSC_MAX_PATH_LEN] = "";
+  PetscBool fdir, frestart;
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, "checkpoint_", "Checkpoint and restart", "Run");
+  PetscCall(PetscOptionsInt("-every", "Steps between checkpoints (0: only at the end of the run)", "Run", cc->every,
+                            &cc->every, nullptr));
+  PetscCall(PetscOptionsString("-dir", "Directory of the two checkpoint slots", "Run", dir, dir, sizeof(dir), &fdir));
+  PetscCall(PetscOptionsString("-restart", "Restart from the newest valid slot of this directory (default: "
+                               "-checkpoint_dir)", "Run", rdir, rdir, sizeof(rdir), &frestart));
+  PetscCall(PetscOptionsInt("-kill_at_step", "Testing: SIGKILL this process after this step", "Run", cc->kill_at_step,
+                            &cc->kill_at_step, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(cc->every >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-checkpoint_every must be >= 0");
+  cc->enabled = fdir || cc->every > 0;
+  cc->dir = fdir ? dir : output_dir + "/checkpoint";
+  cc->restart = frestart;
+  const std::string r = rdir;
+  cc->restart_dir = (r.empty() || r == "1" || r == "true" || r == "yes") ? cc->dir : r;
+  // The restart request is not part of the run's description: keep it out of /options so a
+  // restarted run's file equals the uninterrupted one's.
+  if (frestart) PetscCall(PetscOptionsClearValue(nullptr, "-checkpoint_restart"));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Payload sections, each tagged so a mismatch names what is wrong.
+constexpr uint32_t kTagWorld = 0x444c5257, kTagRun = 0x204e5552, kTagOutput = 0x2054554f, kTagCase = 0x45534143;
+
+PetscErrorCode ExpectTag(ByteReader *in, uint32_t tag, const char *what) {
+  uint32_t t;
+  PetscFunctionBeginUser;
+  PetscCall(in->get(&t));
+  PetscCheck(t == tag, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "checkpoint: expected the %s section", what);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CheckpointSave(CheckpointControl *cc, const World &w, Output *out, const Case &cs) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Stepper::ev_output, 0, 0, 0, 0));
+  ByteWriter o;
+  o.put(kTagWorld);
+  WorldSave(w, &o);
+  o.put(kTagRun);
+  o.put<int64_t>(cc->step0);
+  o.put(kTagOutput);
+  PetscCall(out->saveState(&o));
+  std::vector<char> cbytes;
+  PetscCall(cs.saveState(&cbytes));
+  o.put(kTagCase);
+  o.putVector(cbytes);
+  PetscCall(CheckpointWrite(cc->dir, cc->sequence++, w.step, w.t, o.bytes()));
+  PetscCall(PetscLogEventEnd(Stepper::ev_output, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CheckpointLoad(CheckpointControl *cc, World *w, Output *out, Case *cs) {
+  std::vector<char> payload, cbytes;
+  PetscInt step;
+  int64_t step0;
+  PetscFunctionBeginUser;
+  PetscCall(CheckpointReadNewest(cc->restart_dir, &payload, &cc->sequence, &step));
+  cc->sequence++;
+  ByteReader in(payload, "checkpoint " + cc->restart_dir);
+  PetscCall(ExpectTag(&in, kTagWorld, "world"));
+  PetscCall(WorldLoad(w, &in));
+  PetscCall(ExpectTag(&in, kTagRun, "run"));
+  PetscCall(in.get(&step0));
+  cc->step0 = (PetscInt)step0;
+  PetscCall(ExpectTag(&in, kTagOutput, "output"));
+  PetscCall(out->loadState(&in));
+  PetscCall(ExpectTag(&in, kTagCase, "case"));
+  PetscCall(in.getVector(&cbytes));
+  PetscCall(cs->loadState(w, cbytes));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: restarted from %s at step %" PetscInt_FMT " (t = %g s)\n",
+                        cc->restart_dir.c_str(), step, w->t));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 } // namespace
@@ -107,17 +199,24 @@ PetscErrorCode RunMain() {
   Output out;
   PetscCall(out.setFromOptions(cname));
   RunControl rc;
-  PetscCall(RunControlFromOptions(&rc));
+  PetscCall(RunControlFromOptions(&rc, cs->endsRun()));
+  CheckpointControl cc;
+  PetscCall(CheckpointControlFromOptions(out.dir(), &cc));
   PetscCall(CheckOptionsUsed());
 
-  PetscCall(out.open());
-  PetscCall(out.snapshot(w, 0, true));
+  cc.step0 = w.step;
+  if (cc.restart) {
+    PetscCall(CheckpointLoad(&cc, &w, &out, cs.get()));
+  } else {
+    PetscCall(out.open());
+    PetscCall(out.snapshot(w, 0, true));
+  }
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: case %s, %" PetscInt_FMT " spheres, %zu planes%s, dt %g s, solver %s -> %s\n",
                         cname, w.s.size(), w.planes.size(), w.piston.active ? ", piston" : "", w.par.dt,
                         st.solver().type().c_str(), out.path().c_str()));
   const double wall0 = MPI_Wtime();
   double last_progress = wall0;
-  const PetscInt step0 = w.step;
+  const PetscInt step0 = cc.step0, wall_step0 = w.step;
   StepRecord rec;
   for (;;) {
     if (rc.steps >= 0 && w.step - step0 >= rc.steps) break;
@@ -131,18 +230,21 @@ PetscErrorCode RunMain() {
     PetscCall(out.record(rec));
     PetscCall(PetscLogEventEnd(Stepper::ev_measure, 0, 0, 0, 0));
     PetscCall(out.snapshot(w, rec.lambda));
+    if (w.step == cc.kill_at_step) raise(SIGKILL);
+    if (cc.enabled && cc.every > 0 && w.step % cc.every == 0) PetscCall(CheckpointSave(&cc, w, &out, *cs));
     const double now = MPI_Wtime();
     const bool rest = rc.until_rest && w.step - step0 >= rc.min_steps && AtRest(w, rc.rest_velocity);
     if (rc.progress_seconds > 0 && now - last_progress >= rc.progress_seconds) {
       last_progress = now;
-      const double rate = (w.step - step0) / (now - wall0);
+      const double rate = (w.step - wall_step0) / (now - wall0);
       double left = -1;
       if (rc.steps >= 0) left = (rc.steps - (w.step - step0)) / rate;
       else if (rc.t_end > 0) left = (rc.t_end - w.t) / w.par.dt / rate;
+      const std::string stage = cs->status().empty() ? "" : " [" + cs->status() + "]";
       PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                            "step %7" PetscInt_FMT " t %.5f s lambda %.3f contacts %6" PetscInt_FMT
+                            "step %7" PetscInt_FMT "%s t %.5f s lambda %.3f contacts %6" PetscInt_FMT
                             " fc it %4" PetscInt_FMT " res %.2e | %.1f steps/s%s%s\n",
-                            w.step, w.t, rec.lambda, rec.n_contacts, rec.fc_iterations, rec.fc_residual, rate,
+                            w.step, stage.c_str(), w.t, rec.lambda, rec.n_contacts, rec.fc_iterations, rec.fc_residual, rate,
                             left >= 0 ? ", left " : "", left >= 0 ? (std::to_string((long)left) + " s").c_str() : ""));
     }
     if (rest) {
@@ -152,9 +254,10 @@ PetscErrorCode RunMain() {
     }
   }
   PetscCall(out.snapshot(w, rec.lambda, true));
+  if (cc.enabled) PetscCall(CheckpointSave(&cc, w, &out, *cs));
   PetscCall(cs->finish(w, &out));
   PetscCall(out.close());
-  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: %" PetscInt_FMT " steps in %.2f s; wrote %s\n", w.step - step0,
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: %" PetscInt_FMT " steps in %.2f s; wrote %s\n", w.step - wall_step0,
                         MPI_Wtime() - wall0, out.path().c_str()));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
