@@ -16,33 +16,25 @@ using namespace fctest;
 
 namespace {
 
-using Options = std::vector<std::pair<std::string, std::string>>;
+using Options = OptionList;
+using Outcome = SolveResult;
 
-struct Outcome {
-  FCResult res;
-  VectorXd r;
-};
-
-// Creates a solver of `type` under the prefix "nt_" with `opts`, solves d from r = 0 (or from
-// r0) and gathers r. The options are removed again so that tests do not leak into each other.
+// Solves d with a fresh solver of `type` under the prefix "nt_" (failures reported, not fatal).
 PetscErrorCode Solve(MPI_Comm comm, const DenseProblem &d, const std::string &type,
-                     const Options &opts, Outcome *out, std::unique_ptr<FCSolver> *keep = nullptr) {
+                     const Options &opts, Outcome *out) {
+  Options all = {{"on_failure", "continue"}};
+  all.insert(all.end(), opts.begin(), opts.end());
+  return SolveDense(comm, d, type, "nt_", all, out);
+}
+
+// Solves d with an existing solver (its settings as they are).
+PetscErrorCode SolveAgain(FCSolver &s, const DenseProblem &d, Outcome *out) {
   FCProblem p;
-  std::unique_ptr<FCSolver> local;
-  std::unique_ptr<FCSolver> &s = keep ? *keep : local;
   Vec r, u;
   PetscFunctionBeginUser;
-  PetscCall(MakeFCProblem(comm, d, type.c_str(), &p));
-  if (!s) {
-    PetscCall(FCSolverCreate(comm, type.c_str(), &s));
-    Options all = {{"on_failure", "continue"}};
-    all.insert(all.end(), opts.begin(), opts.end());
-    for (auto &kv : all) PetscCall(PetscOptionsSetValue(nullptr, ("-nt_" + kv.first).c_str(), kv.second.c_str()));
-    PetscCall(s->setFromOptions("nt_"));
-    for (auto &kv : all) PetscCall(PetscOptionsClearValue(nullptr, ("-nt_" + kv.first).c_str()));
-  }
+  PetscCall(MakeFCProblem(PETSC_COMM_WORLD, d, "again", &p));
   PetscCall(MatCreateVecs(p.W, &r, &u));
-  PetscCall(s->solve(p, r, u, &out->res));
+  PetscCall(s.solve(p, r, u, &out->res));
   out->r = Gather(r);
   PetscCall(VecDestroy(&r));
   PetscCall(VecDestroy(&u));
@@ -156,14 +148,16 @@ TEST(NewtonSolvers, OneSolverManyProblems) {
                                         SphereColumn(3, 0.01, 0.02, 0.3, 1e-3, 9.81)};
   for (const std::string &type : kNewtons) {
     std::unique_ptr<FCSolver> s;
-    std::vector<Outcome> kept(ds.size());
+    ASSERT_EQ(FCSolverCreate(PETSC_COMM_WORLD, type.c_str(), &s), 0);
+    ASSERT_EQ(s->setFromOptions("nt_"), 0);
+    s->setTolerances(1e-10, 0, 100);
     for (size_t i = 0; i < ds.size(); i++) {
-      ASSERT_EQ(Solve(PETSC_COMM_WORLD, ds[i], type, {{"rtol", "1e-10"}}, &kept[i], &s), 0);
-      Outcome fresh;
-      ASSERT_EQ(Solve(PETSC_COMM_WORLD, ds[i], type, {{"rtol", "1e-10"}}, &fresh), 0);
-      EXPECT_TRUE(FCReasonConverged(kept[i].res.reason)) << type << " problem " << i;
-      EXPECT_EQ(kept[i].res.iterations, fresh.res.iterations) << type << " problem " << i;
-      EXPECT_LE((kept[i].r - fresh.r).norm(), 1e-12 * (1 + fresh.r.norm()));
+      Outcome kept, fresh;
+      ASSERT_EQ(SolveAgain(*s, ds[i], &kept), 0);
+      ASSERT_EQ(Solve(PETSC_COMM_WORLD, ds[i], type, {{"rtol", "1e-10"}, {"atol", "0"}, {"max_it", "100"}}, &fresh), 0);
+      EXPECT_TRUE(FCReasonConverged(kept.res.reason)) << type << " problem " << i;
+      EXPECT_EQ(kept.res.iterations, fresh.res.iterations) << type << " problem " << i;
+      EXPECT_LE((kept.r - fresh.r).norm(), 1e-12 * (1 + fresh.r.norm()));
     }
   }
 }
