@@ -148,11 +148,11 @@ bool FCLocalNewtonAC(PetscReal mu, const PetscReal A[9], const PetscReal c[3], P
     // Armijo on ½‖phi‖²: the Newton direction d has slope −‖phi‖², so accept when
     // ‖phi(r + t d)‖² ≤ (1 − 2σt)‖phi(r)‖².
     const PetscReal sigma = 1e-4;
-    PetscReal t = 1, trial[3], phit[3], ft = 0;
+    PetscReal t = 1, trial[3], phit[3], Jt[9], ft = 0;
     bool accepted = false;
     for (int ls = 0; ls < 30; ls++, t *= 0.5) {
       for (int i = 0; i < 3; i++) trial[i] = r[i] + t * d[i];
-      FCLocalAlartCurnier(mu, A, c, trial, rn, rt, phit, nullptr);
+      FCLocalAlartCurnier(mu, A, c, trial, rn, rt, phit, Jt); // J too: the full step is the rule
       ft = Norm3(phit);
       if (ft * ft <= (1 - 2 * sigma * t) * f * f) {
         accepted = true;
@@ -161,8 +161,9 @@ bool FCLocalNewtonAC(PetscReal mu, const PetscReal A[9], const PetscReal c[3], P
     }
     if (!accepted) return false;
     std::memcpy(r, trial, sizeof(trial));
-    FCLocalAlartCurnier(mu, A, c, r, rn, rt, phi, J);
-    f = Norm3(phi);
+    std::memcpy(phi, phit, sizeof(phit));
+    std::memcpy(J, Jt, sizeof(Jt));
+    f = ft;
   }
 }
 
@@ -173,13 +174,15 @@ PetscReal FCLocalResidual(PetscReal mu, const PetscReal A[9], const PetscReal c[
   return std::sqrt(FCNaturalMapSq(mu, r, u));
 }
 
-void FCLocalBlockSetUp(const PetscReal A[9], FCLocalBlock *blk) {
+void FCLocalBlockSetUp(const PetscReal A[9], FCLocalKind kind, FCLocalBlock *blk) {
   std::memcpy(blk->A, A, sizeof(blk->A));
   PetscReal a = 0, b = 0;
   blk->sphere = FCLocalIsSphereBlock(A, 1e-10, &a, &b);
   blk->ia = blk->sphere ? 1 / a : 0;
   blk->ib = blk->sphere ? 1 / b : 0;
-  blk->invertible = Invert3(A, blk->Ainv);
+  // only the local Newton's stick test uses A⁻¹ (and hybrid uses it off sphere blocks only)
+  const bool need = kind == FCLocalKind::newton_ac || (kind == FCLocalKind::hybrid && !blk->sphere);
+  blk->invertible = need && Invert3(A, blk->Ainv);
   if (!blk->invertible) std::memset(blk->Ainv, 0, sizeof(blk->Ainv));
 }
 

@@ -67,12 +67,12 @@ PetscReal FCLocalResidual(PetscReal mu, const PetscReal A[9], const PetscReal c[
 // Per-contact constant data of a local solver.
 struct FCLocalBlock {
   PetscReal A[9];     // the diagonal block of W, column-major
-  PetscReal Ainv[9];  // its inverse (valid when invertible)
+  PetscReal Ainv[9];  // its inverse (valid when invertible; computed only where `kind` needs it)
   PetscReal ia, ib;   // 1/a, 1/b when sphere
   bool sphere;        // A = diag(a, b, b)
   bool invertible;
 };
-void FCLocalBlockSetUp(const PetscReal A[9], FCLocalBlock *blk);
+void FCLocalBlockSetUp(const PetscReal A[9], FCLocalKind kind, FCLocalBlock *blk);
 
 struct FCLocalParams {
   PetscReal tol = 1e-14; // of the iterative local solvers

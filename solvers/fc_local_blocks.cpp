@@ -79,7 +79,7 @@ PetscErrorCode FCLocalBlocksFromMat(Mat W, FCLocalKind kind, const char *name,
   blocks->resize(v.n);
   PetscInt first_general = -1;
   for (PetscInt i = 0; i < v.n; i++) {
-    FCLocalBlockSetUp(v.a + 9 * diag[i], &(*blocks)[i]);
+    FCLocalBlockSetUp(v.a + 9 * diag[i], kind, &(*blocks)[i]);
     if (!(*blocks)[i].sphere && first_general < 0) first_general = i;
   }
   PetscCall(FCBlockCSRRestore(&v));

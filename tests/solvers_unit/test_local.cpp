@@ -51,9 +51,9 @@ std::vector<LocalCase> RandomCases(int n, bool diagonal, unsigned seed) {
   return cs;
 }
 
-FCLocalBlock Block(const Matrix3d &A) {
+FCLocalBlock Block(const Matrix3d &A, FCLocalKind kind) {
   FCLocalBlock b;
-  FCLocalBlockSetUp(A.data(), &b); // Eigen is column-major, like BAIJ blocks
+  FCLocalBlockSetUp(A.data(), kind, &b); // Eigen is column-major, like BAIJ blocks
   return b;
 }
 
@@ -61,7 +61,7 @@ Vector3d Solve(FCLocalKind kind, const LocalCase &k, bool *ok) {
   Vector3d r = Vector3d::Zero();
   FCLocalParams prm;
   prm.max_it = 100;
-  *ok = FCLocalSolve(kind, k.mu, Block(k.A), k.c.data(), r.data(), prm);
+  *ok = FCLocalSolve(kind, k.mu, Block(k.A, kind), k.c.data(), r.data(), prm);
   return r;
 }
 
@@ -153,7 +153,7 @@ TEST(LocalSolvers, AnalyticRejectsGeneralBlocks) {
   bool ok;
   Solve(FCLocalKind::analytic, k, &ok);
   EXPECT_FALSE(ok);
-  EXPECT_FALSE(Block(k.A).sphere);
+  EXPECT_FALSE(Block(k.A, FCLocalKind::analytic).sphere);
 }
 
 TEST(LocalSolvers, AlartCurnierJacobianMatchesFiniteDifferences) {
