@@ -212,6 +212,11 @@ protected:
     FCReason reason = FCReason::iterating;
     CheckSchedule schedule(check_every_, monitor_, rtol_, max_it_);
     PetscInt it = 0, failed = 0;
+    if (max_it_ == 0) { // no sweep at all: just the test of the given r
+      PetscReal scaled, e;
+      PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
+      reason = checkConvergence(0, scaled, e, res);
+    }
     while (reason == FCReason::iterating) {
       if (order_ == 2) std::shuffle(order.begin(), order.end(), rng);
       if (Ao) PetscCall(offRankCoupling(r, ghosts, lvec, B, qa, n, cbase.data()));
