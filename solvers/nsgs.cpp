@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <random>
 
 namespace delassus {
@@ -176,7 +177,8 @@ protected:
     order.resize(n);
     std::iota(order.begin(), order.end(), 0);
     if (order_ == 1) std::reverse(order.begin(), order.end());
-    std::mt19937_64 rng(seed_);
+    std::optional<std::mt19937_64> rng; // seeding costs ~1 us: only when shuffling
+    if (order_ == 2) rng.emplace(seed_);
     d.diag = diag.data();
     d.blk = blocks.data();
     d.order = order.data();
@@ -218,7 +220,7 @@ protected:
       reason = checkConvergence(0, scaled, e, res);
     }
     while (reason == FCReason::iterating) {
-      if (order_ == 2) std::shuffle(order.begin(), order.end(), rng);
+      if (rng) std::shuffle(order.begin(), order.end(), *rng);
       if (Ao) PetscCall(offRankCoupling(r, ghosts, lvec, B, qa, n, cbase.data()));
       PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
       PetscCall(VecGetArray(r, &ra));
