@@ -35,8 +35,11 @@ function(delassus_gtest target)
   target_link_libraries(${target} PRIVATE delassus_sim GTest::gtest)
   # Discovery at test time (not build time): MPI start-up under the sanitizers is slow and
   # needs the test environment (ASAN_OPTIONS, Open MPI as root).
+  # CMake 3.25's gtest_discover_tests splits a list-valued ENVIRONMENT into separate properties,
+  # so the test environment is set by tests/gtest_petsc_main.cpp itself (and data paths are
+  # compile definitions).
   gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_MODE PRE_TEST
-                       DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "${DELASSUS_TEST_ENV}" TIMEOUT 300)
+                       DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
 endfunction()
 
 file(GLOB DELASSUS_TEST_AREAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
