@@ -1,6 +1,7 @@
 #include "run.hpp"
 
 #include "case.hpp"
+#include "case_file.hpp"
 #include "checkpoint.hpp"
 #include "output.hpp"
 #include "step.hpp"
@@ -25,7 +26,9 @@ PetscErrorCode CheckOptionsUsed() {
     if (nm == "options_left" || nm == "log_view" || nm.rfind("options_file", 0) == 0 || nm == "malloc_dump" ||
         nm == "malloc_debug")
       continue;
-    list += " -" + nm + (values[k] ? std::string(" ") + values[k] : std::string());
+    const std::string where = CaseFileWhere(nm);
+    list += " -" + nm + (values[k] ? std::string(" ") + values[k] : std::string()) +
+            (where.empty() ? std::string() : " (" + where + ")");
   }
   PetscCall(PetscOptionsLeftRestore(nullptr, &n, &names, &values));
   PetscCheck(list.empty(), PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG,
@@ -35,6 +38,16 @@ PetscErrorCode CheckOptionsUsed() {
 }
 
 int RunProgram(int argc, char **argv, const char *help, PetscErrorCode (*body)()) {
+  const char *prog = std::strrchr(argv[0], '/') ? std::strrchr(argv[0], '/') + 1 : argv[0];
+  // PETSc's YAML loader says neither where nor why a case file is wrong: check it first.
+  for (int k = 1; k + 1 < argc; k++)
+    if (!std::strcmp(argv[k], "-options_file_yaml")) {
+      CaseFileInfo info;
+      if (const std::string e = CaseFileCheck(argv[k + 1], &info); !e.empty()) {
+        std::fprintf(stderr, "%s: error: %s\n", prog, e.c_str());
+        return 1;
+      }
+    }
   if (PetscInitialize(&argc, &argv, nullptr, help)) return 1;
   PetscBool traceback = PETSC_FALSE;
   (void)PetscOptionsGetBool(nullptr, nullptr, "-delassus_traceback", &traceback, nullptr);
@@ -44,7 +57,6 @@ int RunProgram(int argc, char **argv, const char *help, PetscErrorCode (*body)()
     const char *text = nullptr;
     char *specific = nullptr;
     (void)PetscErrorMessage(ierr, &text, &specific);
-    const char *prog = std::strrchr(argv[0], '/') ? std::strrchr(argv[0], '/') + 1 : argv[0];
     std::fprintf(stderr, "%s: error: %s\n", prog, specific && specific[0] ? specific : (text ? text : "unknown error"));
     std::fflush(stderr);
   }
@@ -57,7 +69,7 @@ namespace {
 
 struct RunControl {
   PetscInt steps = -1, min_steps = 10;
-  PetscReal t_end = -1, rest_velocity = 1e-4, progress_seconds = 5;
+  PetscReal t_end = -1, rest_velocity = 1e-4, rest_fraction = 0.95, progress_seconds = 5;
   PetscBool until_rest = PETSC_FALSE;
 };
 
@@ -66,10 +78,12 @@ PetscErrorCode RunControlFromOptions(RunControl *rc, bool case_ends_run) {
   PetscOptionsBegin(PETSC_COMM_WORLD, "run_", "Run control", "Run");
   PetscCall(PetscOptionsInt("-steps", "Number of steps (-1: not a limit)", "Run", rc->steps, &rc->steps, nullptr));
   PetscCall(PetscOptionsReal("-t_end", "End time (s) (-1: not a limit)", "Run", rc->t_end, &rc->t_end, nullptr));
-  PetscCall(PetscOptionsBool("-until_rest", "Stop once at rest (max grain and piston speed below -run_rest_velocity)",
+  PetscCall(PetscOptionsBool("-until_rest", "Stop once at rest (piston and -run_rest_fraction of the grains slower than -run_rest_velocity)",
                              "Run", rc->until_rest, &rc->until_rest, nullptr));
   PetscCall(PetscOptionsReal("-rest_velocity", "Speed below which the packing counts as at rest (m/s)", "Run",
                              rc->rest_velocity, &rc->rest_velocity, nullptr));
+  PetscCall(PetscOptionsReal("-rest_fraction", "Fraction of grains that must be at rest (rattlers in a cage never stop "
+                             "without gravity)", "Run", rc->rest_fraction, &rc->rest_fraction, nullptr));
   PetscCall(PetscOptionsInt("-min_steps", "Steps before the rest criterion applies", "Run", rc->min_steps,
                             &rc->min_steps, nullptr));
   PetscCall(PetscOptionsReal("-progress_seconds", "Wall seconds between progress lines (0: none)", "Run",
@@ -80,10 +94,14 @@ PetscErrorCode RunControlFromOptions(RunControl *rc, bool case_ends_run) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-bool AtRest(const World &w, double vmax) {
+bool AtRest(const World &w, double vmax, double fraction) {
+  PetscInt mobile = 0, slow = 0;
   for (PetscInt b = 0; b < w.s.size(); b++)
-    if (w.s.kind[b] == BodyKind::mobile && w.s.v.col(b).norm() > vmax) return false;
-  return !w.piston.active || std::fabs(w.piston.vz) <= vmax;
+    if (w.s.kind[b] == BodyKind::mobile) {
+      mobile++;
+      slow += w.s.v.col(b).norm() <= vmax;
+    }
+  return slow >= fraction * mobile && (!w.piston.active || std::fabs(w.piston.vz) <= vmax);
 }
 
 // -checkpoint_every k (steps; 0: only at the end), -checkpoint_dir (default <output dir>/checkpoint;
@@ -233,7 +251,7 @@ PetscErrorCode RunMain() {
     if (w.step == cc.kill_at_step) raise(SIGKILL);
     if (cc.enabled && cc.every > 0 && w.step % cc.every == 0) PetscCall(CheckpointSave(&cc, w, &out, *cs));
     const double now = MPI_Wtime();
-    const bool rest = rc.until_rest && w.step - step0 >= rc.min_steps && AtRest(w, rc.rest_velocity);
+    const bool rest = rc.until_rest && w.step - step0 >= rc.min_steps && AtRest(w, rc.rest_velocity, rc.rest_fraction);
     if (rc.progress_seconds > 0 && now - last_progress >= rc.progress_seconds) {
       last_progress = now;
       const double rate = (w.step - wall_step0) / (now - wall0);
