@@ -17,6 +17,8 @@
 // Jacobi on the coupling to other ranks' contacts, whose impulses (ghosts, gathered with a
 // VecScatter over the off-diagonal part's column map) are exchanged before every sweep. The
 // residual is the global one of the same r, identical in meaning for any number of ranks.
+// The Jacobi part converges more slowly (GranularFCC-6x6x6: 4829 sweeps on 2 ranks, 2332 on
+// one) and does not tolerate over-relaxation: keep ω ≤ 1 under MPI.
 #include "fc.hpp"
 #include "fc_cone.hpp"
 #include "fc_local.hpp"
