@@ -31,16 +31,22 @@ PetscInt Spheres::add(const Vec3 &xi, double r, double density, BodyKind k) {
   return n;
 }
 
+// Keeps the storage (the columns of n, t1, t2, r_world beyond size() are spare capacity).
 void Contacts::clear() {
   i.clear();
   j.clear();
   key.clear();
   gap.clear();
   mu.clear();
-  n.resize(3, 0);
-  t1.resize(3, 0);
-  t2.resize(3, 0);
-  r_world.resize(3, 0);
+}
+
+void Contacts::reserve(PetscInt cap) {
+  for (auto *v : {&i, &j}) v->reserve(cap);
+  key.reserve(cap);
+  gap.reserve(cap);
+  mu.reserve(cap);
+  if (n.cols() < cap)
+    for (Points *p : {&n, &t1, &t2, &r_world}) p->conservativeResize(3, cap);
 }
 
 void Contacts::push(PetscInt bi, PetscInt bj, const Vec3 &normal, double g, double m) {

@@ -58,6 +58,8 @@ struct Contacts {
 
   PetscInt size() const { return (PetscInt)i.size(); }
   void clear();
+  // Room for cap contacts, so that push does not reallocate below that count.
+  void reserve(PetscInt cap);
   void push(PetscInt bi, PetscInt bj, const Vec3 &normal, double gap, double mu);
 };
 
