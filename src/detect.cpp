@@ -2,130 +2,203 @@
 
 #include <algorithm>
 #include <cmath>
-#include <unordered_map>
+#include <numeric>
 
 namespace delassus {
 
 namespace {
 
-struct CellList {
+// Cells of side >= reach = 2 R_max + alert, numbered with x fastest, so that the cells
+// ix-1..ix+1 of one (y, z) row hold one contiguous range of entries. In a periodic y the cells
+// tile [y_lo, y_hi) exactly and positions are stored wrapped into it.
+struct CellGrid {
   Vec3 lo;
-  double h = 1;   // cell side in x and z
-  double hy = 1;  // cell side in y (L/ny when periodic)
-  double L = 0;   // periodic length in y, 0 when not periodic
+  double h = 1;  // cell side in x and z
+  double hy = 1; // cell side in y (L/ny when periodic)
+  double L = 0;  // periodic length in y, 0 when not periodic
   int nx = 1, ny = 1, nz = 1;
-  std::vector<PetscInt> head, next; // linked lists of spheres per cell
 
   int cellIndex(int ix, int iy, int iz) const { return (iz * ny + iy) * nx + ix; }
-  void coords(const Vec3 &x, int *ix, int *iy, int *iz) const {
-    double y = x.y() - lo.y();
-    if (L > 0) y -= L * std::floor(y / L);
-    *ix = std::clamp((int)std::floor((x.x() - lo.x()) / h), 0, nx - 1);
-    *iy = std::clamp((int)std::floor(y / hy), 0, ny - 1);
-    *iz = std::clamp((int)std::floor((x.z() - lo.z()) / h), 0, nz - 1);
+  double wrapY(double y) const { return L > 0 ? y - L * std::floor((y - lo.y()) / L) : y; }
+  int cellOf(const Vec3 &x) const {
+    const int ix = std::clamp((int)std::floor((x.x() - lo.x()) / h), 0, nx - 1);
+    const int iy = std::clamp((int)std::floor((wrapY(x.y()) - lo.y()) / hy), 0, ny - 1);
+    const int iz = std::clamp((int)std::floor((x.z() - lo.z()) / h), 0, nz - 1);
+    return cellIndex(ix, iy, iz);
   }
 };
 
-// Cells of side >= reach = 2 R_max + alert; in a periodic y they tile [y_lo, y_hi) exactly.
-void buildCells(const World &w, double reach, CellList *cl) {
+// The grid, and the spheres sorted into it (counting sort: ascending index inside a cell).
+CellGrid BuildCells(const World &w, double reach, DetectWork *wk) {
   const Spheres &s = w.s;
   const PetscInt n = s.size();
   const Vec3 lo = s.x.leftCols(n).rowwise().minCoeff(), hi = s.x.leftCols(n).rowwise().maxCoeff();
-  cl->lo = lo;
-  cl->L = w.par.periodic_y ? w.ly() : 0;
-  if (cl->L > 0) cl->lo.y() = w.par.y_lo;
+  CellGrid g;
+  g.lo = lo;
+  g.L = w.par.periodic_y ? w.ly() : 0;
+  if (g.L > 0) g.lo.y() = w.par.y_lo;
   auto cells = [](double len, double h) { return std::max(1, (int)std::floor(len / h) + 1); };
   // A spread-out (gas) state would need many empty cells: coarsen until memory is O(N).
   for (double h = reach;; h *= 1.5) {
-    cl->h = h;
-    cl->nx = cells(hi.x() - lo.x(), h);
-    cl->nz = cells(hi.z() - lo.z(), h);
-    if (cl->L > 0) {
-      cl->ny = std::max(1, (int)std::floor(cl->L / h));
-      cl->hy = cl->L / cl->ny;
+    g.h = h;
+    g.nx = cells(hi.x() - lo.x(), h);
+    g.nz = cells(hi.z() - lo.z(), h);
+    if (g.L > 0) {
+      g.ny = std::max(1, (int)std::floor(g.L / h));
+      g.hy = g.L / g.ny;
     } else {
-      cl->ny = cells(hi.y() - lo.y(), h);
-      cl->hy = h;
+      g.ny = cells(hi.y() - lo.y(), h);
+      g.hy = h;
     }
-    if ((double)cl->nx * cl->ny * cl->nz <= 8.0 * n + 64) break;
+    if ((double)g.nx * g.ny * g.nz <= 8.0 * n + 64) break;
   }
-  cl->head.assign((size_t)cl->nx * cl->ny * cl->nz, -1);
-  cl->next.assign(n, -1);
+  wk->start.assign((size_t)g.nx * g.ny * g.nz + 1, 0);
+  wk->cell.resize(n);
   for (PetscInt b = 0; b < n; b++) {
-    int ix, iy, iz;
-    cl->coords(s.x.col(b), &ix, &iy, &iz);
-    const int c = cl->cellIndex(ix, iy, iz);
-    cl->next[b] = cl->head[c];
-    cl->head[c] = b;
+    wk->cell[b] = g.cellOf(s.x.col(b));
+    wk->start[wk->cell[b] + 1]++;
+  }
+  std::partial_sum(wk->start.begin(), wk->start.end(), wk->start.begin());
+  wk->fill.assign(wk->start.begin(), wk->start.end() - 1);
+  wk->body.resize(n);
+  wk->p.resize(n);
+  wk->mobile.resize(n);
+  for (PetscInt b = 0; b < n; b++) {
+    const PetscInt e = wk->fill[wk->cell[b]]++;
+    wk->body[e] = b;
+    wk->p[e] = Eigen::Vector4d(s.x(0, b), g.wrapY(s.x(1, b)), s.x(2, b), s.radius(b));
+    wk->mobile[e] = s.kind[b] == BodyKind::mobile;
+  }
+  return g;
+}
+
+// Every sphere pair within the alert distance, once: each entry looks at the entries after it
+// in the 3 x 3 x 3 cells around its own (the rows before it in cell order cost nothing). The
+// stencil is symmetric, so the pair is found from whichever of the two comes first.
+void SpherePairs(const CellGrid &g, double alert, DetectWork *wk) {
+  const std::vector<PetscInt> &start = wk->start;
+  const std::vector<Eigen::Vector4d> &p = wk->p;
+  // With >= 3 periodic rows the rows iy-1, iy, iy+1 are distinct and the image of a row is its
+  // shift by +-L; with fewer, visit each row once and take the minimum image.
+  const bool min_image = g.L > 0 && g.ny < 3;
+  wk->pairs.clear();
+  for (int iz = 0; iz < g.nz; iz++)
+    for (int iy = 0; iy < g.ny; iy++)
+      for (int ix = 0; ix < g.nx; ix++) {
+        const int c = g.cellIndex(ix, iy, iz);
+        if (start[c] == start[c + 1]) continue;
+        // The (up to) nine rows of three cells around c, with their shift in y.
+        PetscInt r0[9], r1[9];
+        double shift[9];
+        int nr = 0;
+        const int jx0 = std::max(ix - 1, 0), jx1 = std::min(ix + 1, g.nx - 1);
+        for (int jz = std::max(iz - 1, 0); jz <= std::min(iz + 1, g.nz - 1); jz++)
+          for (int dy = min_image ? 0 : -1; dy <= (min_image ? g.ny - 1 : 1); dy++) {
+            int jy = min_image ? dy : iy + dy;
+            double sh = 0;
+            if (jy < 0 || jy >= g.ny) {
+              if (g.L == 0) continue;
+              sh = jy < 0 ? -g.L : g.L;
+              jy = jy < 0 ? jy + g.ny : jy - g.ny;
+            }
+            r0[nr] = start[g.cellIndex(jx0, jy, jz)];
+            r1[nr] = start[g.cellIndex(jx1, jy, jz) + 1];
+            shift[nr++] = sh;
+          }
+        for (PetscInt ea = start[c]; ea < start[c + 1]; ea++) {
+          const Eigen::Vector4d pa = p[ea];
+          for (int r = 0; r < nr; r++)
+            for (PetscInt e = std::max(r0[r], ea + 1); e < r1[r]; e++) {
+              Vec3 d(p[e].x() - pa.x(), p[e].y() + shift[r] - pa.y(), p[e].z() - pa.z());
+              if (min_image) d.y() -= g.L * std::round(d.y() / g.L);
+              // Cheap reject; the margin keeps every pair the exact test below accepts.
+              const double dd = d.squaredNorm(), reach = pa.w() + p[e].w() + alert;
+              if (dd >= reach * reach * (1 + 1e-12)) continue;
+              if (!wk->mobile[ea] && !wk->mobile[e]) continue;
+              const double dist = std::sqrt(dd), gap = dist - pa.w() - p[e].w();
+              if (gap >= alert || dist == 0) continue;
+              const PetscInt a = wk->body[ea], b = wk->body[e];
+              if (a < b) wk->pairs.push_back({a, b, d, dist, gap});
+              else wk->pairs.push_back({b, a, -d, dist, gap});
+            }
+        }
+      }
+}
+
+// Copies last step's world impulses to the contacts that persist (same key). Both lists are in
+// ascending key order when DetectContacts built them (a merge); any other old order is sorted first.
+void WarmStart(const Contacts &old, Contacts *c) {
+  const size_t no = old.key.size();
+  std::vector<PetscInt> perm;
+  if (!std::is_sorted(old.key.begin(), old.key.end())) {
+    perm.resize(no);
+    std::iota(perm.begin(), perm.end(), 0);
+    std::stable_sort(perm.begin(), perm.end(), [&](PetscInt x, PetscInt y) { return old.key[x] < old.key[y]; });
+  }
+  auto at = [&](size_t p) { return perm.empty() ? (PetscInt)p : perm[p]; };
+  size_t p = 0;
+  for (PetscInt k = 0; k < c->size(); k++) {
+    while (p < no && old.key[at(p)] < c->key[k]) p++;
+    if (p < no && old.key[at(p)] == c->key[k]) c->r_world.col(k) = old.r_world.col(at(p));
   }
 }
 
 } // namespace
 
-PetscErrorCode DetectContacts(World *w) {
+// For each sphere a: its spheres b > a, then the planes, then the piston. That order does not
+// depend on the cell grid, and it makes the warm start a merge of two sorted lists.
+PetscErrorCode DetectContacts(World *w, DetectWork *wk) {
   PetscFunctionBeginUser;
-  Spheres &s = w->s;
+  const Spheres &s = w->s;
   const PetscInt n = s.size();
   const double rmin = n ? s.radius.minCoeff() : 0, rmax = n ? s.radius.maxCoeff() : 0;
   const double alert = w->par.alert * rmin;
 
-  // Last step's impulses by persistent id, for the warm start.
-  std::unordered_map<uint64_t, Vec3> old;
-  old.reserve(2 * w->c.size());
-  for (PetscInt k = 0; k < w->c.size(); k++) old.emplace(w->c.key[k], w->c.r_world.col(k));
-  w->c.clear();
-
+  std::swap(wk->previous, w->c);
+  Contacts &c = w->c;
+  c.clear();
+  c.reserve(wk->previous.size() + wk->previous.size() / 8 + 64);
   if (n > 0) {
-    CellList cl;
-    buildCells(*w, 2 * rmax + alert, &cl);
+    const CellGrid g = BuildCells(*w, 2 * rmax + alert, wk);
+    SpherePairs(g, alert, wk);
+    // Pairs by lower sphere (counting sort), ascending higher sphere inside each.
+    const std::vector<DetectWork::Pair> &pairs = wk->pairs;
+    wk->first.assign(n + 1, 0);
+    for (const DetectWork::Pair &q : pairs) wk->first[q.lo + 1]++;
+    std::partial_sum(wk->first.begin(), wk->first.end(), wk->first.begin());
+    wk->fill.assign(wk->first.begin(), wk->first.end() - 1);
+    wk->order.resize(pairs.size());
+    for (size_t q = 0; q < pairs.size(); q++) wk->order[wk->fill[pairs[q].lo]++] = (PetscInt)q;
     for (PetscInt a = 0; a < n; a++) {
-      int ix, iy, iz;
-      const Vec3 xa = s.x.col(a);
-      cl.coords(xa, &ix, &iy, &iz);
-      // Neighbour cells, each once even when a short periodic axis maps two offsets together.
-      int cells[27], nc = 0;
-      for (int dz = -1; dz <= 1; dz++)
-        for (int dy = -1; dy <= 1; dy++)
-          for (int dx = -1; dx <= 1; dx++) {
-            int jx = ix + dx, jy = iy + dy, jz = iz + dz;
-            if (jx < 0 || jx >= cl.nx || jz < 0 || jz >= cl.nz) continue;
-            if (cl.L > 0) jy = (jy + cl.ny) % cl.ny;
-            else if (jy < 0 || jy >= cl.ny) continue;
-            const int c = cl.cellIndex(jx, jy, jz);
-            if (std::find(cells, cells + nc, c) == cells + nc) cells[nc++] = c;
-          }
-      for (int ci = 0; ci < nc; ci++)
-        for (PetscInt b = cl.head[cells[ci]]; b >= 0; b = cl.next[b]) {
-          if (b <= a) continue;
-          if (s.kind[a] != BodyKind::mobile && s.kind[b] != BodyKind::mobile) continue;
-          const Vec3 d = w->delta(xa, s.x.col(b));
-          const double dist = d.norm(), g = dist - s.radius(a) - s.radius(b);
-          if (g >= alert || dist == 0) continue;
-          // j is a mobile sphere whenever one of the two is.
-          if (s.kind[b] == BodyKind::mobile) w->c.push(a, b, d / dist, g, w->mu_spheres);
-          else w->c.push(b, a, -d / dist, g, w->mu_spheres);
-        }
-    }
-    for (size_t k = 0; k < w->planes.size(); k++) {
-      const Plane &p = w->planes[k];
-      for (PetscInt b = 0; b < n; b++) {
-        if (s.kind[b] != BodyKind::mobile) continue;
-        const double g = (s.x.col(b) - p.point).dot(p.normal) - s.radius(b);
-        if (g < alert) w->c.push(w->planeId((PetscInt)k), b, p.normal, g, p.mu);
+      PetscInt *o = wk->order.data() + wk->first[a];
+      const PetscInt m = wk->first[a + 1] - wk->first[a];
+      for (PetscInt x = 1; x < m; x++) // insertion sort: a sphere has a handful of neighbours
+        for (PetscInt y = x; y > 0 && pairs[o[y - 1]].hi > pairs[o[y]].hi; y--) std::swap(o[y - 1], o[y]);
+      for (PetscInt x = 0; x < m; x++) {
+        const DetectWork::Pair &q = pairs[o[x]];
+        // j is a mobile sphere whenever one of the two is.
+        if (s.kind[q.hi] == BodyKind::mobile) c.push(a, q.hi, q.d / q.dist, q.gap, w->mu_spheres);
+        else c.push(q.hi, a, -q.d / q.dist, q.gap, w->mu_spheres);
+      }
+      if (s.kind[a] != BodyKind::mobile) continue;
+      for (size_t k = 0; k < w->planes.size(); k++) {
+        const Plane &p = w->planes[k];
+        const double g = (s.x.col(a) - p.point).dot(p.normal) - s.radius(a);
+        if (g < alert) c.push(w->planeId((PetscInt)k), a, p.normal, g, p.mu);
+      }
+      if (w->piston.active) {
+        const double g = w->piston.z - s.x(2, a) - s.radius(a);
+        if (g < alert) c.push(w->pistonId(), a, -Vec3::UnitZ(), g, 0.0);
       }
     }
-    if (w->piston.active)
-      for (PetscInt b = 0; b < n; b++) {
-        if (s.kind[b] != BodyKind::mobile) continue;
-        const double g = w->piston.z - s.x(2, b) - s.radius(b);
-        if (g < alert) w->c.push(w->pistonId(), b, -Vec3::UnitZ(), g, 0.0);
-      }
   }
-  for (PetscInt k = 0; k < w->c.size(); k++) {
-    auto it = old.find(w->c.key[k]);
-    if (it != old.end()) w->c.r_world.col(k) = it->second;
-  }
+  WarmStart(wk->previous, &c);
   PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode DetectContacts(World *w) {
+  DetectWork wk;
+  return DetectContacts(w, &wk);
 }
 
 PetscErrorCode CheckInitialOverlaps(const World &w) {
