@@ -8,6 +8,8 @@
 
 #include "world.hpp"
 
+#include <array>
+
 namespace delassus {
 
 using Jac = Eigen::Matrix<double, 3, 6>;
@@ -21,10 +23,19 @@ bool BodyHasDofs(const World &w, PetscInt body);
 Vec6 BodyVelocity(const World &w, PetscInt body, const Points &v, const Points &omega,
                   double piston_vz);
 
+// Buffers of one assembly, kept from step to step so that a warm step allocates no fresh memory.
+struct AssembleWork {
+  std::vector<PetscInt> start, list, fill; // contacts of each body with dofs (CSR)
+  std::vector<PetscInt> rowptr, cols, nnz;
+  std::vector<uint8_t> code;                 // how the contacts of a block share bodies
+  std::vector<std::array<double, 9>> frame; // n, t1, t2 of each contact
+};
+
 struct Assembly {
   std::vector<Jac> Ji, Jj; // per contact
   FCProblem fc;            // W, q, mu of this step
   PetscLogEvent ev = 0;
+  AssembleWork work;
 };
 
 // Assembles W, q (using the free velocities) and mu for the current contacts.
