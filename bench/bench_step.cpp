@@ -75,7 +75,8 @@ PetscErrorCode Bench() {
   for (PetscInt t = 0; t < nn; t++) {
     World w = MakePacking(ns[t], 1 + (unsigned)t);
     Assembly a;
-    double td = MinSeconds(reps, [&] { (void)DetectContacts(&w); });
+    DetectWork dw; // kept across repetitions, as the Stepper keeps it across steps
+    double td = MinSeconds(reps, [&] { (void)DetectContacts(&w, &dw); });
     double ta = MinSeconds(reps, [&] { (void)AssembleProblem(w, w.s.v, w.s.w, 0.0, &a); });
     Vec x, y;
     PetscCall(MatCreateVecs(a.fc.W, &x, &y));
