@@ -1,22 +1,27 @@
 // -case_type split_bottom: the linear split-bottom shear cell and its preparation stages
-//   compress  the gas under the piston until at rest. The piston is made heavy enough for
-//             dt F_pist / m <= v_c / 20 and its speed is capped at v_c = -sb_compress_velocity
-//             (a gas offers no resistance). At rest, tested on blocks of -sb_rest_steps steps:
+//   compress  the gas under the piston until at rest. A gas offers no resistance, so the
+//             piston is governed: mass m = max(-sb_piston_mass, F_pist dt / v_c) and force
+//             min(F_pist, m (v_z + v_c) / dt) with v_c = -sb_compress_velocity, i.e. in free fall
+//             it moves at exactly v_c (carrying the momentum of one step's load, F_pist dt) and
+//             at rest it pushes with the full F_pist. At rest, tested on blocks of -sb_rest_steps steps:
 //             |mean piston velocity over the block| < -sb_rest_velocity, block mean of
 //             |contact force on the piston - its load| < -sb_rest_force_tol x load, and the
 //             r.m.s. grain speed sqrt(2 E_kin,trans / M) < -sb_rest_grain_velocity at every step
 //             of the block (rattlers never stop without gravity: hence a bound, not zero);
+//             Compress and settle run with -sb_prepare_dt (default -world_dt).
 //   settle    (with -sb_gravity) gravity on, piston load p lx ly (its own weight included),
 //             until at rest by the same criterion;
 //   preshear  glued grains move with -/+ v_shear e_y; lambda = 2 v_shear (t - t_shear) / R_max;
 //   measure   -sb_windows windows of -sb_window_lambda, fields averaged per window (fields.hpp).
-// Timeseries added: packing_fraction, coordination, bottom_force, side_force_z, v_rms, stage
+// Timeseries added: packing_fraction, coordination, bottom_force, side_force_z, side_force_n,
+// v_rms, stage
 // (1 compress, 2 settle, 3 preshear, 4 measure: the stage the step ran in).
 #include "case.hpp"
 #include "case_split_bottom.hpp"
 #include "fields.hpp"
 #include "h5util.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -26,6 +31,11 @@ namespace {
 
 enum Stage : int { compress = 1, settle = 2, preshear = 3, measure = 4, done = 5 };
 
+const char *StageName(int s) {
+  const char *names[] = {"gas", "compress", "settle", "preshear", "measure", "done"};
+  return s >= 0 && s <= done ? names[s] : "?";
+}
+
 class CaseSplitBottom : public Case {
 public:
   PetscErrorCode build(World *w) override {
@@ -34,6 +44,8 @@ public:
     PetscCheck(w->par.gravity.norm() == 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP,
                "-case_type split_bottom switches gravity itself: use -sb_gravity, not -world_gravity");
     PetscCall(SBBuildCell(p_, w, &roles_, &gas_height_));
+    shear_dt_ = w->par.dt;
+    if (p_.prepare_dt <= 0) p_.prepare_dt = shear_dt_;
     mass_ = volume_ = 0;
     nmobile_ = 0;
     for (PetscInt b = 0; b < w->s.size(); b++)
@@ -73,9 +85,10 @@ public:
       else PetscCall(enter(w, measure));
     }
     if (stage_ == done) *stop = true;
-    // The capped piston: a gas offers no resistance, and an unchecked piston would hit the
-    // grains at metres per second.
-    if (stage_ == compress && w->piston.vz < -p_.compress_velocity) w->piston.vz = -p_.compress_velocity;
+    if (stage_ == compress) { // the governed piston (see the top of the file)
+      const double F = p_.pressure * p_.area(), m = w->piston.mass;
+      w->piston.force = std::clamp(m * (w->piston.vz + p_.compress_velocity) / w->par.dt, 0.0, F);
+    }
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
@@ -96,7 +109,7 @@ public:
     out->recordExtra("stage", ran);
     stage_steps_++;
     if (stage_ == compress || stage_ == settle) {
-      const double load = w.piston.force - w.piston.mass * w.par.gravity.z();
+      const double load = p_.pressure * p_.area(); // the piston's weight is part of it (applyStage)
       if (block_steps_ == 0) {
         block_z0_ = h, block_t0_ = w.t, block_ferr_ = 0, block_vmax_ = 0;
       } else {
@@ -197,10 +210,12 @@ public:
 private:
   // What follows from the stage and the options: gravity, the piston's load, wall motion.
   void applyStage(World *w) const {
+    // Preparation and shear may use different steps (-sb_prepare_dt, -world_dt).
+    w->par.dt = stage_ >= preshear ? shear_dt_ : p_.prepare_dt;
     const bool gravity = p_.gravity && stage_ >= settle;
     w->par.gravity = gravity ? Vec3(0, 0, -p_.g) : Vec3::Zero();
     const double F = p_.pressure * p_.area();
-    w->piston.mass = stage_ == compress ? std::max(p_.piston_mass, 20 * F * w->par.dt / p_.compress_velocity)
+    w->piston.mass = stage_ == compress ? std::max(p_.piston_mass, F * w->par.dt / p_.compress_velocity)
                                         : p_.piston_mass;
     // The load on the grains is p lx ly: the piston's weight is part of it.
     w->piston.force = F - (gravity ? w->piston.mass * p_.g : 0.0);
@@ -217,13 +232,12 @@ private:
   PetscErrorCode enter(World *w, int stage) {
     PetscFunctionBeginUser;
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "split_bottom: step %" PetscInt_FMT " t %.5g s: %s -> %s%s\n", w->step,
-                          w->t, status().c_str(), stage == settle ? "settle" : stage == preshear ? "preshear" : "measure",
-                          stage == preshear ? " (shearing starts)" : ""));
+                          w->t, StageName(stage_), StageName(stage), stage == preshear ? " (shearing starts)" : ""));
     if (stage == preshear) {
       t_shear_ = w->t;
       lambda_ = 0;
     }
-    if (stage == measure && p_.windows == 0) stage = done;
+    if (stage == measure && p_.windows == 0) stage = done; // nothing to measure
     if (stage == measure) {
       if (!fields_.hasGrid()) {
         FieldGrid g;
@@ -271,14 +285,14 @@ private:
   // Forces on the boundaries and the coordination number from this step's impulses.
   //   bottom_force  normal (downward) force of the grains on the bottom: its glued grains and
   //                 the back-stop plane; side_force_z: vertical (downward) force on the side
-  //                 walls; coordination: force-carrying contacts per grain, a grain-grain
+  //                 walls, side_force_n: their normal (|x|) force; coordination: force-carrying contacts per grain, a grain-grain
   //                 contact counting for both grains, a grain-boundary contact for one.
   PetscErrorCode recordContacts(const World &w, Output *out) const {
     PetscFunctionBeginUser;
     const Contacts &c = w.c;
     const PetscInt n = w.s.size();
     const double dt = w.par.dt;
-    double bottom = 0, side = 0, ends = 0;
+    double bottom = 0, side = 0, side_n = 0, ends = 0;
     for (PetscInt k = 0; k < c.size(); k++) {
       const double rn = c.r_world.col(k).dot(c.n.col(k));
       if (rn <= 0) continue;
@@ -298,17 +312,18 @@ private:
         ends += 1;
       }
       if (is_bottom) bottom += fz;
-      if (is_side) side += fz;
+      if (is_side) side += fz, side_n += std::fabs(c.r_world(0, k)) / dt;
     }
     out->recordExtra("bottom_force", bottom);
     out->recordExtra("side_force_z", side);
+    out->recordExtra("side_force_n", side_n);
     out->recordExtra("coordination", nmobile_ ? ends / nmobile_ : 0.0);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
   SBParams p_;
   std::vector<SBRole> roles_;
-  double gas_height_ = 0, mass_ = 0, volume_ = 0;
+  double gas_height_ = 0, mass_ = 0, volume_ = 0, shear_dt_ = 0;
   PetscInt nmobile_ = 0;
   // State (checkpointed).
   int stage_ = compress;

@@ -11,7 +11,7 @@ namespace delassus {
 namespace {
 
 constexpr char kMagic[8] = {'D', 'L', 'S', 'S', 'C', 'K', 'P', 'T'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2; // 2: FNV-1a offset basis corrected
 
 struct Header {
   char magic[8];

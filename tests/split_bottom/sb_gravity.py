@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Gravity after compression (restart from the prepared tiny cell with -sb_gravity, p = 25 Pa):
-at rest the bottom and side walls carry the piston load plus the weight of the grains exactly;
-during the shear the bottom alone carries them within 5% (the moving walls' friction is along y);
+at rest the bottom and side walls carry the piston load plus the weight of the grains exactly,
+and during the shear on average (3%);
 sigma_zz grows linearly with depth with the slope of the bulk weight, phi rho g."""
 import os
 
@@ -26,9 +26,9 @@ with h5py.File(path, "r") as f:
     total = (ts["bottom_force"] + ts["side_force_z"])[at_rest].mean()
     check(abs(total / W - 1) < 0.01, f"at rest: bottom + side walls {total:.5g} N = F_pist + M g = {W:.5g} N within 1%")
     sh = ts["stage"] >= 3
-    fb = ts["bottom_force"][sh].mean()
-    check(abs(fb / W - 1) < 0.05, f"shear: mean bottom force {fb:.5g} N vs F_pist + M g {W:.5g} N "
-          f"({100 * (fb / W - 1):+.1f}%)")
+    fb, fs = ts["bottom_force"][sh].mean(), ts["side_force_z"][sh].mean()
+    check(abs((fb + fs) / W - 1) < 0.03, f"shear: bottom {fb:.5g} N + side walls {fs:.5g} N vs F_pist + M g "
+          f"{W:.5g} N ({100 * ((fb + fs) / W - 1):+.1f}%); bottom alone {100 * (fb / W - 1):+.1f}%")
     fg = f["fields"]
     w = fg["window_0"]
     z, H = fg["z"][...], w.attrs["H"]

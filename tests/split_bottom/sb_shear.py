@@ -1,11 +1,15 @@
 #!/usr/bin/python3
 """Shears the prepared tiny cell (restart from the sb_prepare checkpoint) and checks:
   - glued grains move exactly as prescribed: -v_shear e_y left of lx/2, +v_shear e_y right of it;
-  - the mean normal force on the bottom balances F_pist = p lx ly within 5%;
+  - the normal force on the bottom and the vertical force on the rough side walls together
+    balance F_pist = p lx ly (mean over the shear, 3%); the walls' share stays within the
+    Coulomb bound mu x their normal force (in this narrow cell they carry up to ~15%, so the
+    bottom alone is not within a few per cent of F_pist; it is printed);
   - v_y(x) (window mean over z, mass weighted) is antisymmetric about lx/2: the antisymmetric part
     dominates, and the grains at the walls follow the walls;
-  - the stress from the impulses balances the piston: the volume integral of sigma_zz over the
-    granular region equals F_pist H within 6% (the side walls carry a fluctuating share)."""
+  - the stress from the impulses balances the boundary forces: the volume mean of sigma_zz times
+    lx ly lies between the bottom's and the piston's force (3% margin) and within 5% of their mean
+    (the walls take the load off gradually with depth)."""
 import os
 
 import h5py
@@ -41,9 +45,10 @@ with h5py.File(path, "r") as f:
     va, vb = a["v"][...][glued], b["v"][...][glued]
     check(np.allclose(vb, np.stack([0 * sign, sign * v, 0 * sign], 1), atol=1e-15), "glued grains carry v = -/+ v_shear e_y")
 
-    fb = ts["bottom_force"][sh].mean()
-    check(abs(fb / F - 1) < 0.05, f"mean bottom force during the shear {fb:.5g} N vs F_pist {F:.5g} N "
-          f"({100 * (fb / F - 1):+.1f}%)")
+    fb, fs, fn = (ts[k][sh].mean() for k in ("bottom_force", "side_force_z", "side_force_n"))
+    check(abs((fb + fs) / F - 1) < 0.03, f"shear: bottom {fb:.5g} N + side walls {fs:.5g} N = {fb + fs:.5g} N vs "
+          f"F_pist {F:.5g} N ({100 * ((fb + fs) / F - 1):+.1f}%); bottom alone {100 * (fb / F - 1):+.1f}%")
+    check(abs(fs) <= 0.2 * fn, f"walls' vertical force {fs:.4g} N within mu x their normal force {0.2 * fn:.4g} N")
 
     fg = f["fields"]
     w = fg["window_0"]
@@ -55,9 +60,10 @@ with h5py.File(path, "r") as f:
     check(ra > 3 * rs, f"v_y(x) antisymmetric about lx/2: r.m.s. antisymmetric part {ra:.3f}, symmetric {rs:.3f}")
     check(prof[0] < -0.5 and prof[-1] > 0.5, f"grains at the walls follow them: v_y {prof[0]:.2f} / {prof[-1]:.2f}")
     s, V, H = w["sigma"][...], w.attrs["cell_volume"], w.attrs["H"]
-    szz = s[..., 2, 2].sum() * V / (lx * ly * H)
-    check(abs(szz / p - 1) < 0.06, f"volume mean of sigma_zz {szz:.1f} Pa vs piston pressure {p} Pa "
-          f"({100 * (szz / p - 1):+.1f}%)")
+    Fs = s[..., 2, 2].sum() * V / H  # volume mean of sigma_zz times lx ly
+    check(fb - 0.03 * F <= Fs <= F * 1.03 and abs(Fs - 0.5 * (F + fb)) < 0.05 * F,
+          f"volume mean of sigma_zz x lx ly {Fs:.5g} N between the bottom's {fb:.5g} N and the piston's {F:.5g} N "
+          f"(mean of both {0.5 * (F + fb):.5g} N)")
     check(abs(w["sigma_kinetic"][..., 2, 2].sum() * V / (lx * ly * H)) < 1e-3 * p, "kinetic stress negligible (quasi-static)")
     for k in ("lx", "ly", "r_max", "v_shear", "gravity", "pressure", "H"):
         check(k in fg.attrs, f"/fields has attribute {k}")

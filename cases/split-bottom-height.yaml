@@ -1,0 +1,31 @@
+# Height series for W_top(H): the small cell's footprint (Lx = 40, Ly = 12.5 R_max, R_max = 1 mm)
+# with the number of grains set by the filling height -sb_height (m) at phi ~ 0.60. Run one
+# file per height, e.g.
+#   for H in 0.010 0.015 0.020 0.025; do
+#     build/delassus -options_file_yaml cases/split-bottom-height.yaml -sb_height $H \
+#       -output_dir runs/split-bottom-height/H$H
+#   done
+# and the gravity series with -sb_gravity (p = 25 Pa) and another -output_dir; then
+#   tools/sb-analyze runs/split-bottom-height/*/run.h5
+case_type: split_bottom
+case_name: split-bottom-height
+world:
+  dt: 5e-4
+sb:
+  r_max: 1e-3
+  lx: 0.040
+  ly: 0.0125
+  height: 0.015
+  preshear_lambda: 60
+  window_lambda: 10
+  windows: 4
+fc:
+  rtol: 1e-4
+  max_it: 2000
+  on_failure: continue
+run:
+  progress_seconds: 60
+output:
+  snapshot_every: 20000
+checkpoint:
+  every: 2000

@@ -1,0 +1,27 @@
+# The reference system with gravity (g = 9.81 m/s^2 switched on after the compression) and
+# p = 25 Pa on the piston: N = 10000, Lx = 80, Ly = 25 R_max, the filling height about 25.6 R_max.
+# Lengths in metres (R_max = 1 mm).
+case_type: split_bottom
+case_name: split-bottom-ref-gravity
+world:
+  dt: 5e-4
+sb:
+  r_max: 1e-3
+  lx: 0.080
+  ly: 0.025
+  n: 10000
+  pressure: 25
+  gravity: true
+  preshear_lambda: 60
+  window_lambda: 10
+  windows: 6
+fc:
+  rtol: 1e-4
+  max_it: 2000
+  on_failure: continue
+run:
+  progress_seconds: 60
+output:
+  snapshot_every: 20000
+checkpoint:
+  every: 1000

@@ -1,0 +1,26 @@
+# The paper's reference system (Ries, Unger, Wolf 2007, section III E): N = 10000 grains,
+# Lx = 80, Ly = 25 R_max, filling height about 25.6 R_max (the outcome of N at phi ~ 0.60),
+# no gravity, p = 500 Pa. Lengths in metres (R_max = 1 mm).
+case_type: split_bottom
+case_name: split-bottom-ref
+world:
+  dt: 5e-4
+sb:
+  r_max: 1e-3
+  lx: 0.080
+  ly: 0.025
+  n: 10000
+  pressure: 500
+  preshear_lambda: 60
+  window_lambda: 10
+  windows: 6
+fc:
+  rtol: 1e-4
+  max_it: 2000
+  on_failure: continue
+run:
+  progress_seconds: 60
+output:
+  snapshot_every: 20000
+checkpoint:
+  every: 1000
