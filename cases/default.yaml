@@ -1,7 +1,7 @@
 # The default case of tools/run-case: a short version of the small split-bottom cell that runs
 # in about a minute on one core. 20 x 8 R_max (R_max = 1 mm), about 300 grains, no gravity,
 # p = 500 Pa: gas -> compression by the piston until at rest -> shear at v_shear = 0.7 cm/s for
-# a shear displacement lambda = 1 (not measured) and one measurement window of lambda = 2.
+# a shear displacement lambda = 2 (not measured) and one measurement window of lambda = 4.
 # Output: runs/default/run.h5 (+ .xdmf); the velocity field is /fields/window_0/v, the shear
 # zone shows as v_y(x) going from -v_shear to +v_shear across x = lx/2. The real cases are
 # cases/split-bottom-*.yaml.
@@ -13,8 +13,8 @@ sb:
   lx: 0.020
   ly: 0.008
   height: 0.010
-  preshear_lambda: 1
-  window_lambda: 2
+  preshear_lambda: 2
+  window_lambda: 4
   windows: 1
   rest_force_tol: 0.06   # with fc rtol 1e-4 the piston force settles within a few per cent
 fc:
