@@ -1,9 +1,14 @@
 # Linear split-bottom cell, small: about 2000 grains, Lx = 40, Ly = 12.5 (R_max units), no gravity.
 case_type: split_bottom
 case_name: split-bottom-small
+# Time step: in CD the per-step displacement must stay a small fraction of R; dt = 1e-3 s gives
+# v_shear dt = 0.007 R_max (71 steps per unit lambda); plan the dt study with -world_dt 5e-4 and
+# 2.5e-4 from one prepared checkpoint. The compression runs at -sb_prepare_dt 5e-4 (piston at 5 cm/s).
+# fc rtol 1e-4 is the loosest tolerance that keeps W_top: 1e-3 widened it by ~30% on the small cell.
 world:
-  dt: 5e-4
+  dt: 1e-3
 sb:
+  prepare_dt: 5e-4
   r_max: 1e-3
   lx: 0.040
   ly: 0.0125
