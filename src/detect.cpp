@@ -75,26 +75,30 @@ CellGrid BuildCells(const World &w, double reach, DetectWork *wk) {
 // Every sphere pair within the alert distance, once: each entry looks at the entries after it
 // in the 3 x 3 x 3 cells around its own (the rows before it in cell order cost nothing). The
 // stencil is symmetric, so the pair is found from whichever of the two comes first.
-void SpherePairs(const CellGrid &g, double alert, DetectWork *wk) {
-  const std::vector<PetscInt> &start = wk->start;
-  const std::vector<Eigen::Vector4d> &p = wk->p;
-  // With >= 3 periodic rows the rows iy-1, iy, iy+1 are distinct and the image of a row is its
-  // shift by +-L; with fewer, visit each row once and take the minimum image.
-  const bool min_image = g.L > 0 && g.ny < 3;
+// MinImage: fewer than 3 periodic rows, each visited once, distances by the minimum image.
+template <bool MinImage> void SpherePairs(const CellGrid &g, double alert, DetectWork *wk) {
+  const PetscInt *start = wk->start.data();
+  const Eigen::Vector4d *p = wk->p.data();
   wk->pairs.clear();
+  auto delta = [&](const Eigen::Vector4d &pa, PetscInt e, double shift) {
+    Vec3 d(p[e].x() - pa.x(), p[e].y() + shift - pa.y(), p[e].z() - pa.z());
+    if (MinImage) d.y() -= g.L * std::round(d.y() / g.L);
+    return d;
+  };
   for (int iz = 0; iz < g.nz; iz++)
     for (int iy = 0; iy < g.ny; iy++)
       for (int ix = 0; ix < g.nx; ix++) {
         const int c = g.cellIndex(ix, iy, iz);
         if (start[c] == start[c + 1]) continue;
-        // The (up to) nine rows of three cells around c, with their shift in y.
+        // The (up to) nine rows of three cells around c; with >= 3 periodic rows, rows iy-1,
+        // iy, iy+1 are distinct and a row across the period is shifted by +-L.
         PetscInt r0[9], r1[9];
         double shift[9];
         int nr = 0;
         const int jx0 = std::max(ix - 1, 0), jx1 = std::min(ix + 1, g.nx - 1);
         for (int jz = std::max(iz - 1, 0); jz <= std::min(iz + 1, g.nz - 1); jz++)
-          for (int dy = min_image ? 0 : -1; dy <= (min_image ? g.ny - 1 : 1); dy++) {
-            int jy = min_image ? dy : iy + dy;
+          for (int dy = MinImage ? 0 : -1; dy <= (MinImage ? g.ny - 1 : 1); dy++) {
+            int jy = MinImage ? dy : iy + dy;
             double sh = 0;
             if (jy < 0 || jy >= g.ny) {
               if (g.L == 0) continue;
@@ -107,20 +111,29 @@ void SpherePairs(const CellGrid &g, double alert, DetectWork *wk) {
           }
         for (PetscInt ea = start[c]; ea < start[c + 1]; ea++) {
           const Eigen::Vector4d pa = p[ea];
+          // Candidates within reach (with a margin that keeps every pair the exact test below
+          // accepts), collected without a branch: most candidates are rejected here.
+          size_t cand = 0;
+          for (int r = 0; r < nr; r++) cand += std::max<PetscInt>(0, r1[r] - std::max(r0[r], ea + 1));
+          if (wk->hits.size() < cand) wk->hits.resize(cand);
+          PetscInt *hit = wk->hits.data();
+          size_t nh = 0;
           for (int r = 0; r < nr; r++)
             for (PetscInt e = std::max(r0[r], ea + 1); e < r1[r]; e++) {
-              Vec3 d(p[e].x() - pa.x(), p[e].y() + shift[r] - pa.y(), p[e].z() - pa.z());
-              if (min_image) d.y() -= g.L * std::round(d.y() / g.L);
-              // Cheap reject; the margin keeps every pair the exact test below accepts.
-              const double dd = d.squaredNorm(), reach = pa.w() + p[e].w() + alert;
-              if (dd >= reach * reach * (1 + 1e-12)) continue;
-              if (!wk->mobile[ea] && !wk->mobile[e]) continue;
-              const double dist = std::sqrt(dd), gap = dist - pa.w() - p[e].w();
-              if (gap >= alert || dist == 0) continue;
-              const PetscInt a = wk->body[ea], b = wk->body[e];
-              if (a < b) wk->pairs.push_back({a, b, d, dist, gap});
-              else wk->pairs.push_back({b, a, -d, dist, gap});
+              const double reach = pa.w() + p[e].w() + alert;
+              hit[nh] = 16 * e + r; // entry and row (n < 2^27 spheres)
+              nh += delta(pa, e, shift[r]).squaredNorm() < reach * reach * (1 + 1e-12);
             }
+          for (size_t h = 0; h < nh; h++) {
+            const PetscInt e = hit[h] / 16;
+            if (!wk->mobile[ea] && !wk->mobile[e]) continue;
+            const Vec3 d = delta(pa, e, shift[hit[h] % 16]);
+            const double dist = d.norm(), gap = dist - pa.w() - p[e].w();
+            if (gap >= alert || dist == 0) continue;
+            const PetscInt a = wk->body[ea], b = wk->body[e];
+            if (a < b) wk->pairs.push_back({a, b, d, dist, gap});
+            else wk->pairs.push_back({b, a, -d, dist, gap});
+          }
         }
       }
 }
@@ -160,7 +173,8 @@ PetscErrorCode DetectContacts(World *w, DetectWork *wk) {
   c.reserve(wk->previous.size() + wk->previous.size() / 8 + 64);
   if (n > 0) {
     const CellGrid g = BuildCells(*w, 2 * rmax + alert, wk);
-    SpherePairs(g, alert, wk);
+    if (g.L > 0 && g.ny < 3) SpherePairs<true>(g, alert, wk);
+    else SpherePairs<false>(g, alert, wk);
     // Pairs by lower sphere (counting sort), ascending higher sphere inside each.
     const std::vector<DetectWork::Pair> &pairs = wk->pairs;
     wk->first.assign(n + 1, 0);

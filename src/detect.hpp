@@ -20,6 +20,7 @@ struct DetectWork {
   std::vector<int8_t> mobile;         // of each entry
   std::vector<int> cell;              // of each sphere
   std::vector<Pair> pairs;
+  std::vector<PetscInt> hits; // candidates of one sphere
   std::vector<PetscInt> first, order, fill;
 };
 
