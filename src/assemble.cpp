@@ -6,18 +6,25 @@ namespace delassus {
 
 namespace {
 
-// What a body contributes to W = H M^-1 H^T: a mobile sphere has inverse mass 1/m on v and 1/I
-// on omega, seen at its contact points as c = R^2/I (see ContactJacobian); the piston 1/m_p on
-// v_z only; planes and driven spheres nothing (kinematic).
-struct BodyMass {
-  double m = 0, c = 0;
-  bool piston = false;
+// What the two bodies of contact k contribute to its blocks of W = H M^-1 H^T: a mobile sphere
+// has inverse mass 1/m on v and 1/I on omega, seen at its contact points as R^2/I (see
+// ContactJacobian); the piston (always body i) 1/m_p on v_z only; planes and driven spheres
+// nothing (kinematic).
+struct RowMass {
+  double ti = 0, pi = 0, ci = 0; // body i: translational (sphere), piston, rotational
+  double tj = 0, cj = 0;         // body j, always a sphere
 };
 
-BodyMass MassOf(const World &w, PetscInt b) {
-  if (!BodyHasDofs(w, b)) return {};
-  if (b < w.s.size()) return {w.s.invm(b), w.s.invI(b) * w.s.radius(b) * w.s.radius(b), false};
-  return {1 / w.piston.mass, 0, true};
+RowMass RowMassOf(const World &w, PetscInt k) {
+  const Spheres &s = w.s;
+  const PetscInt i = w.c.i[k], j = w.c.j[k];
+  RowMass m;
+  if (BodyHasDofs(w, i)) {
+    if (i < s.size()) m.ti = s.invm(i), m.ci = s.invI(i) * s.radius(i) * s.radius(i);
+    else m.pi = 1 / w.piston.mass;
+  }
+  if (BodyHasDofs(w, j)) m.tj = s.invm(j), m.cj = s.invI(j) * s.radius(j) * s.radius(j);
+  return m;
 }
 
 // How block (k, l) couples its contacts, one bit pair per body of k: body i_k is shared (1) and
@@ -28,18 +35,11 @@ enum : uint8_t { kShareI = 1, kSideI = 2, kShareJ = 4, kSideJ = 8 };
 // (+1 as body j, -1 as body i) adds s_k s_l m_b F_k F_l^T + c_b G_k G_l^T for a sphere
 // (G = F [n]x, rows 0, -t2, t1) and m_p (F_k e_z)(F_l e_z)^T for the piston. Every entry of
 // G_k G_l^T is one of the dot products D = F_k F_l^T.
-void DelassusBlock(const double *f, const double *g, const BodyMass &mi, const BodyMass &mj, uint8_t code,
-                   double *blk) {
-  double a = 0, rot = 0, pis = 0;
-  if (code & kShareI) {
-    const double s = code & kSideI ? -mi.m : mi.m; // s_k = -1
-    if (mi.piston) pis += s;
-    else a += s, rot += mi.c;
-  }
-  if (code & kShareJ) {
-    const double s = code & kSideJ ? mj.m : -mj.m; // s_k = +1; j is never the piston
-    a += s, rot += mj.c;
-  }
+void DelassusBlock(const double *f, const double *g, const RowMass &m, uint8_t code, double *blk) {
+  // The code bits select the terms by arithmetic: the shared body changes irregularly along a row.
+  const double shi = code & kShareI, si = 1.0 - (code & kSideI);                  // s_k = -1
+  const double shj = (code & kShareJ) >> 2, sj = double((code & kSideJ) >> 2) - 1; // s_k = +1
+  const double a = shi * si * m.ti + shj * sj * m.tj, rot = shi * m.ci + shj * m.cj, pis = shi * si * m.pi;
   const double d00 = f[0] * g[0] + f[1] * g[1] + f[2] * g[2], d01 = f[0] * g[3] + f[1] * g[4] + f[2] * g[5],
                d02 = f[0] * g[6] + f[1] * g[7] + f[2] * g[8], d10 = f[3] * g[0] + f[4] * g[1] + f[5] * g[2],
                d11 = f[3] * g[3] + f[4] * g[4] + f[5] * g[5], d12 = f[3] * g[6] + f[4] * g[7] + f[5] * g[8],
@@ -85,21 +85,18 @@ Vec6 BodyVelocity(const World &w, PetscInt b, const Points &v, const Points &ome
 
 void ContactJacobian(const World &w, PetscInt k, Jac *Ji, Jac *Jj) {
   const Contacts &c = w.c;
-  Mat3 F, G;
-  F.row(0) = c.n.col(k).transpose();
-  F.row(1) = c.t1.col(k).transpose();
-  F.row(2) = c.t2.col(k).transpose();
   // Contact point: x_i + R_i n on body i, x_j - R_j n on sphere j; u = v_point,j - v_point,i.
-  // omega x (-R n) = R [n]x omega, so both rotational blocks are +R F [n]x, and for the
-  // right-handed orthonormal frame (t2 = n x t1) the rows of F [n]x are 0, -t2, t1.
-  G.row(0).setZero();
-  G.row(1) = -c.t2.col(k).transpose();
-  G.row(2) = c.t1.col(k).transpose();
+  // omega x (-R n) = R [n]x omega, so both rotational blocks are +R F [n]x (F: rows n, t1, t2),
+  // and for the right-handed orthonormal frame (t2 = n x t1) the rows of F [n]x are 0, -t2, t1.
+  const double *n = c.n.col(k).data(), *t1 = c.t1.col(k).data(), *t2 = c.t2.col(k).data();
   const PetscInt i = c.i[k], j = c.j[k];
-  Jj->leftCols<3>() = F;
-  Jj->rightCols<3>() = w.s.radius(j) * G;
-  Ji->leftCols<3>() = -F;
-  Ji->rightCols<3>() = i < w.s.size() ? (w.s.radius(i) * G).eval() : Mat3::Zero();
+  const double ri = i < w.s.size() ? w.s.radius(i) : 0, rj = w.s.radius(j);
+  for (int d = 0; d < 3; d++) {
+    (*Jj)(0, d) = n[d], (*Jj)(1, d) = t1[d], (*Jj)(2, d) = t2[d];
+    (*Jj)(0, 3 + d) = 0, (*Jj)(1, 3 + d) = rj * -t2[d], (*Jj)(2, 3 + d) = rj * t1[d];
+    (*Ji)(0, d) = -n[d], (*Ji)(1, d) = -t1[d], (*Ji)(2, d) = -t2[d];
+    (*Ji)(0, 3 + d) = 0, (*Ji)(1, 3 + d) = ri * -t2[d], (*Ji)(2, 3 + d) = ri * t1[d];
+  }
 }
 
 // W is written straight into PETSc's BAIJ arrays (MatSeqBAIJSetColumnIndices, MatSeqBAIJGetArray)
@@ -166,25 +163,40 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
     PetscScalar *v;
     PetscCall(MatSeqBAIJSetColumnIndices(a->fc.W, wk.cols.data()));
     PetscCall(MatSeqBAIJGetArray(a->fc.W, &v));
-    // Each block from the frames: W comes out exactly symmetric, and reading the frames of
-    // the contacts l (72 bytes each) stays in cache better than copying W's transposed blocks.
+    // W is symmetric (bit for bit: DelassusBlock(l, k) is the transpose of DelassusBlock(k, l)).
+    // A block left of the diagonal is copied from its transpose while that is still near (in
+    // cache), recomputed otherwise. The blocks right of row l's diagonal are met in order, as
+    // the rows k > l ask for (l, k): next[l] points at the one asked for next.
+    constexpr PetscInt near = 4096; // blocks, 288 KB
+    wk.next.resize(nc);
     for (PetscInt k = 0; k < nc; k++) {
-      const BodyMass mi = MassOf(w, c.i[k]), mj = MassOf(w, c.j[k]);
-      for (PetscInt e = wk.rowptr[k]; e < wk.rowptr[k + 1]; e++)
-        DelassusBlock(wk.frame[k].data(), wk.frame[wk.cols[e]].data(), mi, mj, wk.code[e], v + 9 * e);
+      const RowMass m = RowMassOf(w, k);
+      for (PetscInt e = wk.rowptr[k]; e < wk.rowptr[k + 1]; e++) {
+        const PetscInt l = wk.cols[e];
+        double *blk = v + 9 * e;
+        if (l < k) {
+          const PetscInt t = wk.next[l]++;
+          if (e - t < near) {
+            const double *b = v + 9 * t;
+            blk[0] = b[0], blk[1] = b[3], blk[2] = b[6], blk[3] = b[1], blk[4] = b[4];
+            blk[5] = b[7], blk[6] = b[2], blk[7] = b[5], blk[8] = b[8];
+            continue;
+          }
+        }
+        DelassusBlock(wk.frame[k].data(), wk.frame[l].data(), m, wk.code[e], blk);
+        if (l == k) wk.next[k] = e + 1;
+      }
     }
     PetscCall(MatSeqBAIJRestoreArray(a->fc.W, &v));
   }
 
-  a->Ji.resize(nc);
-  a->Jj.resize(nc);
   PetscScalar *q, *mu;
   PetscCall(VecGetArray(a->fc.q, &q));
   PetscCall(VecGetArray(a->fc.mu, &mu));
   for (PetscInt k = 0; k < nc; k++) {
-    ContactJacobian(w, k, &a->Ji[k], &a->Jj[k]);
-    const Vec3 u = a->Ji[k] * BodyVelocity(w, c.i[k], vfree, wfree, vzfree) +
-                   a->Jj[k] * BodyVelocity(w, c.j[k], vfree, wfree, vzfree);
+    Jac Ji, Jj; // q = H v_free + [g/dt, 0, 0]
+    ContactJacobian(w, k, &Ji, &Jj);
+    const Vec3 u = Ji * BodyVelocity(w, c.i[k], vfree, wfree, vzfree) + Jj * BodyVelocity(w, c.j[k], vfree, wfree, vzfree);
     q[3 * k] = u(0) + c.gap[k] / w.par.dt;
     q[3 * k + 1] = u(1);
     q[3 * k + 2] = u(2);

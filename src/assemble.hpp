@@ -26,14 +26,15 @@ Vec6 BodyVelocity(const World &w, PetscInt body, const Points &v, const Points &
 // Buffers of one assembly, kept from step to step so that a warm step allocates no fresh memory.
 struct AssembleWork {
   std::vector<PetscInt> start, list, fill; // contacts of each body with dofs (CSR)
-  std::vector<PetscInt> rowptr, cols, nnz;
+  std::vector<PetscInt> rowptr, cols, nnz, next;
   std::vector<uint8_t> code;                 // how the contacts of a block share bodies
   std::vector<std::array<double, 9>> frame; // n, t1, t2 of each contact
 };
 
+// The Jacobian blocks are not kept: ContactJacobian recomputes them from the frame in a few
+// operations, cheaper than storing and reloading 36 doubles per contact.
 struct Assembly {
-  std::vector<Jac> Ji, Jj; // per contact
-  FCProblem fc;            // W, q, mu of this step
+  FCProblem fc; // W, q, mu of this step
   PetscLogEvent ev = 0;
   AssembleWork work;
 };

@@ -70,7 +70,7 @@ PetscErrorCode Stepper::step(StepRecord *rec) {
 
   // 2. Contacts.
   PetscCall(PetscLogEventBegin(ev_detect, 0, 0, 0, 0));
-  PetscCall(DetectContacts(&w));
+  PetscCall(DetectContacts(&w, &detect_));
   PetscCall(PetscLogEventEnd(ev_detect, 0, 0, 0, 0));
   const double t1 = MPI_Wtime();
 
@@ -119,7 +119,9 @@ PetscErrorCode Stepper::step(StepRecord *rec) {
     PetscCall(VecGetArrayRead(r_, &ra));
     for (PetscInt k = 0; k < nc; k++) {
       const Eigen::Map<const Vec3> r(ra + 3 * k);
-      for (auto [b, J] : {std::pair{c.i[k], &asm_.Ji[k]}, std::pair{c.j[k], &asm_.Jj[k]}}) {
+      Jac Ji, Jj;
+      ContactJacobian(w, k, &Ji, &Jj);
+      for (auto [b, J] : {std::pair{c.i[k], &Ji}, std::pair{c.j[k], &Jj}}) {
         if (!BodyHasDofs(w, b)) continue;
         const Vec6 dv = BodyInvMass(w, b).cwiseProduct(J->transpose() * r);
         if (b < n) {

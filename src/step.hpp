@@ -3,6 +3,7 @@
 #pragma once
 
 #include "assemble.hpp"
+#include "detect.hpp"
 #include "fc_dump.hpp"
 #include "world.hpp"
 
@@ -43,6 +44,7 @@ private:
   World *w_;
   std::unique_ptr<FCSolver> solver_;
   FCDump dump_; // -fc_dump_steps / -fc_dump_every: FCLIB files of chosen steps
+  DetectWork detect_; // detection buffers, kept from step to step
   Assembly asm_;
   Vec r_ = nullptr, u_ = nullptr;
   Points vfree_, wfree_;
