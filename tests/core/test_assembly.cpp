@@ -145,3 +145,53 @@ TEST(Detection, CellListFindsExactlyTheBruteForcePairs) {
     EXPECT_GT(brute.size(), 100u);
   }
 }
+
+TEST(Assembly, FreeVelocityTermIsHvPlusGapOverDt) {
+  World w = MakePacking(5, 4, 4, 5);
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> N(0, 1);
+  Points v = Points::Zero(3, w.s.size()), om = Points::Zero(3, w.s.size());
+  for (PetscInt b = 0; b < w.s.size(); b++)
+    if (w.s.kind[b] == BodyKind::mobile) v.col(b) = Vec3(N(rng), N(rng), N(rng)), om.col(b) = 100 * Vec3(N(rng), N(rng), N(rng));
+  const double vz = N(rng);
+  w.planes[0].velocity = Vec3(0.01, -0.02, 0);
+  ASSERT_EQ(DetectContacts(&w), 0);
+  Assembly a;
+  ASSERT_EQ(AssembleProblem(w, v, om, vz, &a), 0);
+  // q from PETSc's H times the dof vector, plus the velocities of the kinematic bodies.
+  Mat H;
+  Vec minv, x, hx;
+  ASSERT_EQ(AssembleH(w, &H, &minv), 0);
+  ASSERT_EQ(MatCreateVecs(H, &x, &hx), 0);
+  for (PetscInt b = 0; b < w.s.size(); b++)
+    for (int d = 0; d < 3 && w.s.dof[b] >= 0; d++) {
+      ASSERT_EQ(VecSetValue(x, w.s.dof[b] + d, v(d, b), INSERT_VALUES), 0);
+      ASSERT_EQ(VecSetValue(x, w.s.dof[b] + 3 + d, om(d, b), INSERT_VALUES), 0);
+    }
+  ASSERT_EQ(VecSetValue(x, w.piston.dof, vz, INSERT_VALUES), 0);
+  ASSERT_EQ(VecAssemblyBegin(x), 0);
+  ASSERT_EQ(VecAssemblyEnd(x), 0);
+  ASSERT_EQ(MatMult(H, x, hx), 0);
+  const PetscScalar *q, *h;
+  ASSERT_EQ(VecGetArrayRead(a.fc.q, &q), 0);
+  ASSERT_EQ(VecGetArrayRead(hx, &h), 0);
+  double worst = 0;
+  const PetscInt n = w.s.size();
+  for (PetscInt k = 0; k < w.c.size(); k++) {
+    const PetscInt i = w.c.i[k], j = w.c.j[k];
+    Vec3 want(h[3 * k] + w.c.gap[k] / w.par.dt, h[3 * k + 1], h[3 * k + 2]);
+    // Kinematic bodies have no columns in H: their prescribed velocity enters q directly.
+    for (auto [b, sgn] : {std::pair{i, -1.0}, std::pair{j, 1.0}}) {
+      Vec3 vb = Vec3::Zero();
+      if (b < n && w.s.kind[b] != BodyKind::mobile) vb = w.s.v_drive.col(b);
+      if (b >= n && b < w.pistonId()) vb = w.planes[b - n].velocity;
+      want += sgn * Vec3(w.c.n.col(k).dot(vb), w.c.t1.col(k).dot(vb), w.c.t2.col(k).dot(vb));
+    }
+    worst = std::max(worst, (Vec3(q[3 * k], q[3 * k + 1], q[3 * k + 2]) - want).norm() / (1 + want.norm()));
+  }
+  EXPECT_GT(w.c.size(), 100);
+  EXPECT_LT(worst, 1e-12);
+  VecRestoreArrayRead(a.fc.q, &q), VecRestoreArrayRead(hx, &h);
+  MatDestroy(&H), VecDestroy(&minv), VecDestroy(&x), VecDestroy(&hx);
+  FCProblemDestroy(&a.fc);
+}
