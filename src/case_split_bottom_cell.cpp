@@ -56,7 +56,7 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
                              "Case", p->piston_mass, &p->piston_mass, &fm));
   PetscCall(PetscOptionsReal("-prepare_dt", "Time step of the compress and settle stages (s; 0: -world_dt)", "Case",
                              p->prepare_dt, &p->prepare_dt, nullptr));
-  PetscCall(PetscOptionsReal("-compress_velocity", "Speed limit of the piston while compressing the gas (m/s)", "Case",
+  PetscCall(PetscOptionsReal("-compress_velocity", "Speed of the governed piston while compressing the gas (m/s)", "Case",
                              p->compress_velocity, &p->compress_velocity, nullptr));
   PetscCall(PetscOptionsReal("-rest_velocity", "At rest: |mean piston velocity| over a block of -sb_rest_steps below "
                              "this (m/s)", "Case", p->rest_velocity, &p->rest_velocity, nullptr));
@@ -81,7 +81,7 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
                              p->field_dx, &p->field_dx, &fdx));
   PetscCall(PetscOptionsReal("-field_dz", "Field cell height in z (m; default R_max)", "Case", p->field_dz,
                              &p->field_dz, &fdz));
-  PetscCall(PetscOptionsEList("-stop_after", "End the run (with a checkpoint) after this stage", "Case", stops, 4,
+  PetscCall(PetscOptionsEList("-stop_after", "End the run after this stage (with -checkpoint_dir, continue with -checkpoint_restart)", "Case", stops, 4,
                               stops[istop], &istop, nullptr));
   PetscOptionsEnd();
   p->stop_after = (SBStopAfter)istop;
