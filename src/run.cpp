@@ -229,6 +229,9 @@ PetscErrorCode RunMain() {
     PetscCall(out.open());
     PetscCall(out.snapshot(w, 0, true));
   }
+  // A first checkpoint, so that a run killed before its first -checkpoint_every can restart
+  // too (and a branch restarted from another directory is restartable from its own).
+  if (cc.enabled && (!cc.restart || cc.restart_dir != cc.dir)) PetscCall(CheckpointSave(&cc, w, &out, *cs));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: case %s, %" PetscInt_FMT " spheres, %zu planes%s, dt %g s, solver %s -> %s\n",
                         cname, w.s.size(), w.planes.size(), w.piston.active ? ", piston" : "", w.par.dt,
                         st.solver().type().c_str(), out.path().c_str()));
