@@ -1,7 +1,7 @@
 # The split-bottom cell on a tiny system (tests/split_bottom/tiny.yaml, ~190 grains): unit tests
 # of the field accumulator and checkpoint format, then a preparation run whose checkpoint the
 # shear, gravity and restart tests continue from (CTest fixture sb_prepared).
-delassus_gtest(test_split_bottom test_fields_checkpoint.cpp)
+delassus_gtest(test_split_bottom test_fields_checkpoint.cpp test_cell.cpp)
 
 set(sb_dir ${CMAKE_CURRENT_SOURCE_DIR})
 delassus_test(NAME split_bottom.prepare COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_prepare.py
