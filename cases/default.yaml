@@ -17,9 +17,15 @@ sb:
   window_lambda: 4
   windows: 1
   rest_force_tol: 0.06   # with fc rtol 1e-4 the piston force settles within a few per cent
+# Solver tolerance: absolute, on the natural-map residual e (a norm of the contact velocity
+# errors, m/s): e <= eps sqrt(n_contacts) with eps = 2.5e-5 m/s (0.35% of v_shear per contact,
+# r.m.s.; n_contacts ~ 1000). A relative -fc_rtol would be scaled by |q|, which the piston's
+# free velocity dt F/m_p dominates (its meaning would change with dt and the piston mass), and a
+# 10x looser tolerance widened W_top by ~30% on the small cell.
 fc:
-  rtol: 1e-4
-  max_it: 2000
+  rtol: 0
+  atol: 8e-4
+  max_it: 3000
   on_failure: continue
 run:
   progress_seconds: 10

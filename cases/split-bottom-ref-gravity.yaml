@@ -6,7 +6,6 @@ case_name: split-bottom-ref-gravity
 # Time step: in CD the per-step displacement must stay a small fraction of R; dt = 1e-3 s gives
 # v_shear dt = 0.007 R_max (71 steps per unit lambda); plan the dt study with -world_dt 5e-4 and
 # 2.5e-4 from one prepared checkpoint. The compression runs at -sb_prepare_dt 5e-4 (piston at 5 cm/s).
-# fc rtol 1e-4 is the loosest tolerance that keeps W_top: 1e-3 widened it by ~30% on the small cell.
 world:
   dt: 1e-3
 sb:
@@ -20,9 +19,15 @@ sb:
   preshear_lambda: 60
   window_lambda: 10
   windows: 6
+# Solver tolerance: absolute, on the natural-map residual e (a norm of the contact velocity
+# errors, m/s): e <= eps sqrt(n_contacts) with eps = 2.5e-5 m/s (0.35% of v_shear per contact,
+# r.m.s.; n_contacts ~ 34000). A relative -fc_rtol would be scaled by |q|, which the piston's
+# free velocity dt F/m_p dominates (its meaning would change with dt and the piston mass), and a
+# 10x looser tolerance widened W_top by ~30% on the small cell.
 fc:
-  rtol: 1e-4
-  max_it: 2000
+  rtol: 0
+  atol: 4.6e-3
+  max_it: 3000
   on_failure: continue
 run:
   progress_seconds: 60
