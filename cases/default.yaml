@@ -8,8 +8,9 @@
 case_type: split_bottom
 case_name: default
 world:
-  dt: 5e-4
+  dt: 2e-3
 sb:
+  prepare_dt: 5e-4
   lx: 0.020
   ly: 0.008
   height: 0.010

@@ -9,11 +9,14 @@
 #   tools/sb-analyze runs/split-bottom-height/*/run.h5
 case_type: split_bottom
 case_name: split-bottom-height
-# Time step: in CD the per-step displacement must stay a small fraction of R; dt = 1e-3 s gives
-# v_shear dt = 0.007 R_max (71 steps per unit lambda); plan the dt study with -world_dt 5e-4 and
-# 2.5e-4 from one prepared checkpoint. The compression runs at -sb_prepare_dt 5e-4 (piston at 5 cm/s).
+# Time step: in CD the per-step displacement must stay a small fraction of R: dt = 2e-3 s gives
+# v_shear dt = 0.014 R_max (36 steps per unit lambda), well inside the alert distance 0.08 R_max.
+# dt/2 and dt/4 from one prepared small cell (lambda 20 + 2 windows of 10) gave the same packing
+# fraction (0.6064, 0.6069, 0.6062), filling height (19.42-19.44 R_max) and central shear stress
+# (161-176 Pa); W_top (7.0, 6.1, 7.3 R_max) differs by realization noise (+-0.6 R_max over lambda 20).
+# The compression runs at -sb_prepare_dt 5e-4 (piston at 5 cm/s).
 world:
-  dt: 1e-3
+  dt: 2e-3
 sb:
   prepare_dt: 5e-4
   r_max: 1e-3
