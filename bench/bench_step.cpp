@@ -1,7 +1,7 @@
 // Time per stage of a step on dense packings: detection, H + W assembly, and one MatMult with
 // W, measured side by side in one run so the ratio (detection + assembly) / MatMult and the
 // time per contact are comparable across N on a shared, noisy machine.
-//   bench_step [-n 2000,10000,50000] [-reps 5]
+//   bench_step [-n 2000,10000,50000] [-reps 5] [-shuffle]
 #include "assemble.hpp"
 #include "detect.hpp"
 #include "run.hpp"
@@ -17,7 +17,9 @@ namespace {
 // A jittered simple-cubic lattice with spacing 2 <R> (radii uniform in [0.8, 1] mm): each grain
 // touches or nearly touches its lattice neighbours, as in a dense packing, with a bottom plane,
 // side walls, a piston and periodic y like the split-bottom cell.
-World MakePacking(PetscInt n, unsigned seed) {
+// shuffle: number the grains in random order, as a random-insertion (gas) preparation does,
+// instead of lattice order (which keeps neighbours close in memory).
+World MakePacking(PetscInt n, unsigned seed, bool shuffle) {
   World w;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(0, 1);
@@ -29,13 +31,16 @@ World MakePacking(PetscInt n, unsigned seed) {
   w.par.y_hi = ny * h;
   w.par.alert = 0.1;
   w.par.dt = 1e-4;
+  std::vector<std::pair<Vec3, double>> grains; // centre, radius
   for (int k = 0; k < nz; k++)
     for (int j = 0; j < ny; j++)
-      for (int i = 0; i < nx && w.s.size() < n; i++) {
+      for (int i = 0; i < nx && (PetscInt)grains.size() < n; i++) {
         const Vec3 x((i + 0.5) * h, (j + 0.5) * h, (k + 0.5) * h);
         const Vec3 jitter = 5e-5 * Vec3(U(rng) - 0.5, U(rng) - 0.5, U(rng) - 0.5);
-        w.s.add(x + jitter, 1e-3 * (0.8 + 0.2 * U(rng)), 2400, BodyKind::mobile);
+        grains.push_back({x + jitter, 1e-3 * (0.8 + 0.2 * U(rng))});
       }
+  if (shuffle) std::shuffle(grains.begin(), grains.end(), rng);
+  for (const auto &[x, r] : grains) w.s.add(x, r, 2400, BodyKind::mobile);
   Plane bottom, left, right;
   bottom.normal = Vec3::UnitZ(), bottom.mu = 0.2;
   left.normal = Vec3::UnitX(), left.mu = 0.2;
@@ -65,15 +70,17 @@ PetscErrorCode Bench() {
   PetscCall(PetscOptionsGetIntArray(nullptr, nullptr, "-n", ns, &nn, &flg));
   if (!flg) nn = 3;
   PetscCall(PetscOptionsGetInt(nullptr, nullptr, "-reps", &reps, nullptr));
+  PetscBool shuffle = PETSC_FALSE;
+  PetscCall(PetscOptionsGetBool(nullptr, nullptr, "-shuffle", &shuffle, nullptr));
   PetscCall(CheckOptionsUsed());
   PetscCall(PetscPrintf(PETSC_COMM_WORLD,
-                        "bench-step: jittered dense lattice packings, best of %" PetscInt_FMT " repetitions per stage\n"
+                        "bench-step: jittered dense lattice packings (%s numbering), best of %" PetscInt_FMT " repetitions per stage\n"
                         "%8s %9s %12s %12s %12s %12s %10s %10s\n",
-                        reps, "N", "contacts", "detect(ms)", "assemble(ms)", "MatMult(ms)", "det+asm/c(ns)",
+                        shuffle ? "random" : "lattice", reps, "N", "contacts", "detect(ms)", "assemble(ms)", "MatMult(ms)", "det+asm/c(ns)",
                         "ratio", "blocks/row"));
   double first_per_contact = 0;
   for (PetscInt t = 0; t < nn; t++) {
-    World w = MakePacking(ns[t], 1 + (unsigned)t);
+    World w = MakePacking(ns[t], 1 + (unsigned)t, shuffle);
     Assembly a;
     DetectWork dw; // kept across repetitions, as the Stepper keeps it across steps
     double td = MinSeconds(reps, [&] { (void)DetectContacts(&w, &dw); });
@@ -107,4 +114,4 @@ PetscErrorCode Bench() {
 
 } // namespace
 
-int main(int argc, char **argv) { return RunProgram(argc, argv, "bench_step [-n 2000,10000,50000] [-reps 5]\n", Bench); }
+int main(int argc, char **argv) { return RunProgram(argc, argv, "bench_step [-n 2000,10000,50000] [-reps 5] [-shuffle]\n", Bench); }
