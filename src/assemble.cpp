@@ -163,11 +163,10 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
     PetscScalar *v;
     PetscCall(MatSeqBAIJSetColumnIndices(a->fc.W, wk.cols.data()));
     PetscCall(MatSeqBAIJGetArray(a->fc.W, &v));
-    // W is symmetric (bit for bit: DelassusBlock(l, k) is the transpose of DelassusBlock(k, l)).
-    // A block left of the diagonal is copied from its transpose while that is still near (in
-    // cache), recomputed otherwise. The blocks right of row l's diagonal are met in order, as
-    // the rows k > l ask for (l, k): next[l] points at the one asked for next.
-    constexpr PetscInt near = 4096; // blocks, 288 KB
+    // W is symmetric (bit for bit: DelassusBlock(l, k) is the transpose of DelassusBlock(k, l)),
+    // so a block left of the diagonal is copied from its transpose, computed in an earlier row:
+    // the blocks right of row l's diagonal are met in order, as the rows k > l ask for (l, k),
+    // and next[l] points at the one asked for next.
     wk.next.resize(nc);
     for (PetscInt k = 0; k < nc; k++) {
       const RowMass m = RowMassOf(w, k);
@@ -175,13 +174,10 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
         const PetscInt l = wk.cols[e];
         double *blk = v + 9 * e;
         if (l < k) {
-          const PetscInt t = wk.next[l]++;
-          if (e - t < near) {
-            const double *b = v + 9 * t;
-            blk[0] = b[0], blk[1] = b[3], blk[2] = b[6], blk[3] = b[1], blk[4] = b[4];
-            blk[5] = b[7], blk[6] = b[2], blk[7] = b[5], blk[8] = b[8];
-            continue;
-          }
+          const double *b = v + 9 * wk.next[l]++;
+          blk[0] = b[0], blk[1] = b[3], blk[2] = b[6], blk[3] = b[1], blk[4] = b[4];
+          blk[5] = b[7], blk[6] = b[2], blk[7] = b[5], blk[8] = b[8];
+          continue;
         }
         DelassusBlock(wk.frame[k].data(), wk.frame[l].data(), m, wk.code[e], blk);
         if (l == k) wk.next[k] = e + 1;
