@@ -11,6 +11,10 @@ world:
   dt: 2e-3
 sb:
   prepare_dt: 5e-4
+  # Compression and settling must come to rest (r.m.s. grain speed < 5% of v_shear): a solver
+  # tolerance 5x tighter than the shear's. With the shear's, the small cell had not passed the
+  # rest test after 14000 steps (r.m.s. grain speed stuck at ~8e-4 m/s); with this one, 1100-2300.
+  prepare_fc_atol: 1.7e-4
   lx: 0.020
   ly: 0.008
   height: 0.010

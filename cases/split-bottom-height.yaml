@@ -19,6 +19,10 @@ world:
   dt: 2e-3
 sb:
   prepare_dt: 5e-4
+  # Compression and settling must come to rest (r.m.s. grain speed < 5% of v_shear): a solver
+  # tolerance 5x tighter than the shear's. With the shear's, the small cell had not passed the
+  # rest test after 14000 steps (r.m.s. grain speed stuck at ~8e-4 m/s); with this one, 1100-2300.
+  prepare_fc_atol: 3.7e-4
   r_max: 1e-3
   lx: 0.040
   ly: 0.0125

@@ -19,6 +19,10 @@ class FCFallback : public FCSolver {
 public:
   using FCSolver::FCSolver;
   ~FCFallback() override { (void)VecDestroy(&best_); }
+  void setAtol(PetscReal atol) override {
+    FCSolver::setAtol(atol);
+    for (auto &s : stages_) s->setAtol(atol);
+  }
 
 protected:
   PetscErrorCode setFromOptionsImpl(PetscOptionItems *PetscOptionsObject) override {

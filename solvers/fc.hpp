@@ -102,6 +102,9 @@ public:
     atol_ = atol;
     max_it_ = max_it;
   }
+  // The absolute tolerance alone, changed during a run (a composite solver passes it on to
+  // all its stages, overriding their own -*_atol).
+  virtual void setAtol(PetscReal atol) { atol_ = atol; }
   void setWarmStart(bool w) { warm_start_ = w; }
   void setRecordHistory(bool h) { record_history_ = h; }
   void setOnFailure(FCOnFailure f) { on_failure_ = f; }

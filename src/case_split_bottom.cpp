@@ -8,7 +8,8 @@
 //             |contact force on the piston - its load| < -sb_rest_force_tol x load, and the
 //             r.m.s. grain speed sqrt(2 E_kin,trans / M) < -sb_rest_grain_velocity at every step
 //             of the block (rattlers never stop without gravity: hence a bound, not zero);
-//             Compress and settle run with -sb_prepare_dt (default -world_dt).
+//             Compress and settle run with -sb_prepare_dt (default -world_dt) and the solver
+//             tolerance -sb_prepare_fc_atol (default -fc_atol).
 //   settle    (with -sb_gravity) gravity on, piston load p lx ly (its own weight included),
 //             until at rest by the same criterion;
 //   preshear  glued grains move with -/+ v_shear e_y; lambda = 2 v_shear (t - t_shear) / R_max;
@@ -206,6 +207,7 @@ public:
     }
   }
   bool endsRun() const override { return true; }
+  PetscReal solverAtol() const override { return stage_ <= settle ? p_.prepare_fc_atol : 0; }
 
 private:
   // What follows from the stage and the options: gravity, the piston's load, wall motion.

@@ -24,7 +24,8 @@ struct SBParams {
   PetscReal r_max = 1e-3, r_min = 0.8e-3, wall_radius = 0, lx = 0.04, ly = 0.0125, height = 0, phi_estimate = 0.6;
   PetscReal density = 2400, v_shear = 0.007, pressure = -1, g = 9.81, gas_fraction = 0.3, piston_mass = 0;
   PetscReal compress_velocity = 0.05, rest_velocity = 7e-5, rest_grain_velocity = 3.5e-4, rest_force_tol = 0.01;
-  PetscReal prepare_dt = 0; // time step of the compress and settle stages (0: -world_dt)
+  PetscReal prepare_dt = 0;     // time step of the compress and settle stages (0: -world_dt)
+  PetscReal prepare_fc_atol = 0; // solver atol of the compress and settle stages (0: -fc_atol)
   PetscReal preshear_lambda = 60, window_lambda = 10, lambda_end = -1, field_dx = 0, field_dz = 0;
   PetscBool gravity = PETSC_FALSE;
   SBStopAfter stop_after = SBStopAfter::none;

@@ -56,6 +56,9 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
                              "Case", p->piston_mass, &p->piston_mass, &fm));
   PetscCall(PetscOptionsReal("-prepare_dt", "Time step of the compress and settle stages (s; 0: -world_dt)", "Case",
                              p->prepare_dt, &p->prepare_dt, nullptr));
+  PetscCall(PetscOptionsReal("-prepare_fc_atol", "Solver tolerance -fc_atol of the compress and settle stages (0: "
+                             "-fc_atol); the rest test on the grain speed needs a tighter one than shearing",
+                             "Case", p->prepare_fc_atol, &p->prepare_fc_atol, nullptr));
   PetscCall(PetscOptionsReal("-compress_velocity", "Speed of the governed piston while compressing the gas (m/s)", "Case",
                              p->compress_velocity, &p->compress_velocity, nullptr));
   PetscCall(PetscOptionsReal("-rest_velocity", "At rest: |mean piston velocity| over a block of -sb_rest_steps below "
@@ -116,6 +119,7 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
              "-sb_compress_velocity, -sb_rest_velocity, -sb_rest_grain_velocity, -sb_rest_force_tol, -sb_rest_steps "
              "must be positive");
   PetscCheck(p->prepare_dt >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_prepare_dt must be >= 0");
+  PetscCheck(p->prepare_fc_atol >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_prepare_fc_atol must be >= 0");
   PetscCheck(p->preshear_lambda >= 0 && p->window_lambda > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_preshear_lambda must be >= 0 and -sb_window_lambda > 0");
   if (fend) {

@@ -239,12 +239,15 @@ PetscErrorCode RunMain() {
   double last_progress = wall0;
   const PetscInt step0 = cc.step0, wall_step0 = w.step;
   StepRecord rec;
+  const PetscReal fc_atol = st.solver().atol();
   for (;;) {
     if (rc.steps >= 0 && w.step - step0 >= rc.steps) break;
     if (rc.t_end > 0 && w.t >= rc.t_end - 0.5 * w.par.dt) break;
     bool stop = false;
     PetscCall(cs->beforeStep(&w, &stop));
     if (stop) break;
+    const PetscReal atol = cs->solverAtol() > 0 ? cs->solverAtol() : fc_atol;
+    if (atol != st.solver().atol()) st.solver().setAtol(atol);
     PetscCall(st.step(&rec));
     PetscCall(PetscLogEventBegin(Stepper::ev_measure, 0, 0, 0, 0));
     PetscCall(cs->afterStep(w, st, &rec, &out));
