@@ -357,10 +357,13 @@ def stress_vs_gamma(maps, mask):
 
 # ----------------------------------------------------------------------------- several runs
 
+MIN_H_SPAN = 1.25  # a slope from heights closer than this factor is noise over a tiny lever arm
+
+
 def power_law(H, W):
-    """log W = log c + b log H by least squares."""
+    """log W = log c + b log H by least squares; None unless max H / min H >= MIN_H_SPAN."""
     lh, lw = np.log(np.asarray(H, float)), np.log(np.asarray(W, float))
-    if len(lh) < 2 or np.ptp(lh) == 0:
+    if len(lh) < 2 or np.ptp(lh) < math.log(MIN_H_SPAN):
         return None
     if len(lh) == 2:
         b = float((lw[1] - lw[0]) / (lh[1] - lh[0]))
