@@ -377,3 +377,27 @@ def fig_series_sigma_zz(items, outdir):
     _decorate(ax, r"depth $H - z$ [$R_\mathrm{max}$]", r"$\sigma_{zz}$ at $x = L_x/2$ [Pa]",
               "vertical stress against depth (filled: with gravity)", "best")
     return os.path.basename(_save(fig, outdir, "series_sigma_zz.png"))
+
+
+def fig_series_width(items, opts, outdir):
+    """W(z) in R_max against z, and the top-layer profile v_y(x) with its erf fit, for all runs
+    side by side (a time-step or tolerance study reads here whether the runs agree)."""
+    fig, axs = plt.subplots(1, 2, figsize=(9.0, 3.8), constrained_layout=True)
+    for i, (run, num, arr) in enumerate(items):
+        prof, t, col = arr["prof"], num["top"], f"C{i % 10}"
+        ok = prof["ok"]
+        axs[0].errorbar(run.z[ok], prof["W"][ok], yerr=prof["W_err"][ok], fmt="o-", ms=3, lw=0.6, mfc="none",
+                        color=col, label=f"{run.label}" + (f": $W_{{top}}$ = {t['W_top']:.2f}" if t else ""))
+        if not t:
+            continue
+        iz = t["index_top"]
+        m = _occupied(run, arr["merged"], opts)[iz]
+        xf = np.linspace(run.x[0], run.x[-1], 400)
+        axs[1].plot(run.x[m], arr["merged"].v[iz, m, 1], "o", ms=3, mfc="none", color=col,
+                    label=f"{run.label}, z = {run.z[iz]:.1f}")
+        axs[1].plot(xf, sb_fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", lw=1, color=col)
+    _decorate(axs[0], r"$z$ [$R_\mathrm{max}$]", r"$W(z)$ [$R_\mathrm{max}$] (erf fit)",
+              "width of the shear zone", "lower right")
+    _decorate(axs[1], r"$x$ [$R_\mathrm{max}$]", r"$v_y\,/\,v_\mathrm{shear}$",
+              "top-layer profile and erf fit", "upper left")
+    return os.path.basename(_save(fig, outdir, "series_width.png"))
