@@ -237,7 +237,7 @@ class Series(unittest.TestCase):
     def test_series_figures(self):
         figs = self.res["figures"]
         self.assertEqual(figs["runs"], {})
-        self.assertEqual(len(figs["series"]), 3)
+        self.assertEqual(len(figs["series"]), 4)
         for n in figs["series"].values():
             self.assertGreater(os.path.getsize(os.path.join(self.out, "figures", n)), 10000)
 
