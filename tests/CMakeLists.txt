@@ -19,7 +19,15 @@ function(delassus_test)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
-  set_tests_properties(${T_NAME} PROPERTIES ENVIRONMENT "${DELASSUS_TEST_ENV}" TIMEOUT ${T_TIMEOUT})
+  # Open MPI 4 keeps every singleton's session directory under one <tmp>/ompi.<host>.<uid>/jf.0,
+  # which a finishing process removes while another creates its own: parallel tests then fail in
+  # MPI_Init ("A call to mkdir was unable to create the desired directory", open-mpi/ompi#8510).
+  # Each test gets its own base (short, under /tmp: Unix socket paths are limited to 108 bytes).
+  string(MD5 tmp_hash "${CMAKE_BINARY_DIR}/${T_NAME}")
+  string(SUBSTRING ${tmp_hash} 0 12 tmp_hash)
+  set_tests_properties(${T_NAME} PROPERTIES ENVIRONMENT
+                       "${DELASSUS_TEST_ENV};OMPI_MCA_orte_tmpdir_base=/tmp/delassus-ompi/${tmp_hash}"
+                       TIMEOUT ${T_TIMEOUT})
   if(T_LABELS)
     set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
   endif()
