@@ -181,7 +181,7 @@ class Recovery(unittest.TestCase):
         figs = self.fig_res["figures"]
         self.assertEqual(self.fig_res["runs"], [self.r0])       # the same numbers either way
         names = list(figs["runs"]["nog"].values())
-        self.assertEqual(len(figs["runs"]["nog"]), 8)
+        self.assertEqual(len(figs["runs"]["nog"]), 9)
         for n in names:
             p = os.path.join(self.out, "figures", n)
             self.assertGreater(os.path.getsize(p), 10000, p)

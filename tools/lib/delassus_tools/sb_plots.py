@@ -295,16 +295,6 @@ def fig_stress(run, num, arr, opts, outdir):
     return _save(fig, outdir, f"{run.label}_stress.png")
 
 
-RUN_FIGURES = (("velocity field", fig_velocity), ("profiles", fig_profiles),
-               ("deviation", fig_deviation), ("tail", fig_tail), ("width", fig_width),
-               ("orthogonal velocity", fig_orthogonal_fall), ("sigma_zz", fig_sigma_zz),
-               ("stress", fig_stress))
-
-
-def run_figures(run, num, arr, opts, outdir):
-    return {name: os.path.basename(f(run, num, arr, opts, outdir)) for name, f in RUN_FIGURES}
-
-
 def fig_series_wtop(series, outdir):
     fig, ax = plt.subplots(figsize=(5.0, 4.0))
     for grav, name, mk in ((False, "no_gravity", "o"), (True, "gravity", "s")):
@@ -401,3 +391,52 @@ def fig_series_width(items, opts, outdir):
     _decorate(axs[1], r"$x$ [$R_\mathrm{max}$]", r"$v_y\,/\,v_\mathrm{shear}$",
               "top-layer profile and erf fit", "upper left")
     return os.path.basename(_save(fig, outdir, "series_width.png"))
+
+
+def fig_timeseries(run, num, arr, opts, outdir):
+    """Filling height, packing fraction, coordination number and solver iterations per step
+    against time, with the stages shaded (preparation) and lambda on the shear part."""
+    ts = run.timeseries
+    if "t" not in ts or not len(ts["t"]):
+        return None
+    t = ts["t"]
+    rows = [(k, lab) for k, lab in (("piston_z", r"$H$ [$R_\mathrm{max}$]"), ("packing_fraction", r"$\phi$"),
+                                     ("coordination", "coordination"), ("fc_iterations", "fc iterations / step"))
+            if k in ts and len(ts[k]) == len(t)]
+    fig, axs = plt.subplots(len(rows), 1, figsize=(7.0, 1.7 * len(rows)), sharex=True, constrained_layout=True)
+    axs = np.atleast_1d(axs)
+    stage = ts.get("stage")
+    for ax, (k, lab) in zip(axs, rows):
+        y = ts[k] / run.r_max if k == "piston_z" else ts[k]
+        ax.plot(t, y, "-", lw=0.6, color="C0")
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+        if stage is not None and len(stage) == len(t):
+            prep = stage <= 2
+            if prep.any():
+                ax.axvspan(t[0], t[prep][-1], color="0.9", zorder=0)
+        if k != "fc_iterations" and stage is not None and (stage >= 3).any():
+            sh = stage >= 3
+            lo, hi = np.percentile(y[sh], [0.5, 99.5])
+            pad = 0.5 * (hi - lo) + 1e-12
+            ax.set_ylim(lo - pad, hi + pad)
+    axs[-1].set_xlabel("t [s] (grey: compression and settling; shear after)")
+    if "lambda" in ts and stage is not None and (stage >= 3).any():
+        sh = np.flatnonzero(stage >= 3)
+        t0, t1, l1 = t[sh[0]], t[sh[-1]], ts["lambda"][sh[-1]]
+        sec = axs[0].secondary_xaxis("top", functions=(lambda x: (x - t0) * l1 / (t1 - t0),
+                                                       lambda l: t0 + l * (t1 - t0) / l1))
+        sec.set_xlabel(r"$\lambda$")
+    axs[0].set_title(f"{run.label}: time series")
+    return _save(fig, outdir, f"{run.label}_timeseries.png")
+
+
+RUN_FIGURES = (("velocity field", fig_velocity), ("profiles", fig_profiles),
+               ("deviation", fig_deviation), ("tail", fig_tail), ("width", fig_width),
+               ("orthogonal velocity", fig_orthogonal_fall), ("sigma_zz", fig_sigma_zz),
+               ("stress", fig_stress), ("time series", fig_timeseries))
+
+
+def run_figures(run, num, arr, opts, outdir):
+    figs = {name: f(run, num, arr, opts, outdir) for name, f in RUN_FIGURES}
+    return {name: os.path.basename(p) for name, p in figs.items() if p}
