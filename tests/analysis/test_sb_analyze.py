@@ -56,6 +56,7 @@ class Recovery(unittest.TestCase):
                                         ratio_vu=0.85, ratio_yu=0.97, seed=12)
         # figures for one run only (they take most of the time), numbers for both
         cls.out = os.path.join(d, "out")
+        cls.files = {"nog": os.path.join(d, "nog.h5")}
         analyze(os.path.join(d, "nog.h5"), "-o", cls.out)
         cls.fig_res = results(cls.out)
         analyze(os.path.join(d, "nog.h5"), os.path.join(d, "grav.h5"), "-o",
@@ -187,6 +188,23 @@ class Recovery(unittest.TestCase):
             self.assertGreater(os.path.getsize(p), 10000, p)
             self.assertIn(f"(figures/{n})", md)
         self.assertIn(f"{self.r0['top']['W_top']:.4g}", md)
+
+    def test_fields_xdmf(self):
+        """One grid per window; every HDF reference names a dataset of the run with the shape given."""
+        import xml.etree.ElementTree as ET
+        import h5py
+        root = ET.parse(os.path.join(self.out, "nog_fields.xdmf")).getroot()
+        grids = root.findall("./Domain/Grid/Grid")
+        with h5py.File(self.files["nog"], "r") as f:
+            wins = [k for k in f["fields"] if k.startswith("window_")]
+            self.assertEqual(len(grids), len(wins))
+            nz, nx = len(f["fields/z"]), len(f["fields/x"])
+            for g in grids:
+                self.assertEqual(g.find("Topology").get("Dimensions"), f"{nz + 1} {nx + 1}")
+                for item in g.findall("./Attribute/DataItem"):
+                    path, ds = item.text.split(":")
+                    self.assertEqual(os.path.normpath(os.path.join(self.out, path)), os.path.normpath(self.files["nog"]))
+                    self.assertEqual(" ".join(map(str, f[ds].shape)), item.get("Dimensions"))
 
 
 class Series(unittest.TestCase):
