@@ -246,7 +246,7 @@ PetscErrorCode RunMain() {
     bool stop = false;
     PetscCall(cs->beforeStep(&w, &stop));
     if (stop) break;
-    const PetscReal atol = cs->solverAtol() > 0 ? cs->solverAtol() : fc_atol;
+    const PetscReal case_atol = cs->solverAtol(), atol = case_atol > 0 ? case_atol : fc_atol;
     if (atol != st.solver().atol()) st.solver().setAtol(atol);
     PetscCall(st.step(&rec));
     PetscCall(PetscLogEventBegin(Stepper::ev_measure, 0, 0, 0, 0));
