@@ -32,34 +32,61 @@ if(NOT HDF5_IS_PARALLEL)
 endif()
 find_package(fclib CONFIG REQUIRED)
 
-# The frictional-contact solver layer: no particle code, usable on its own (delassus-fc).
-file(GLOB DELASSUS_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/solvers/*.cpp)
-list(FILTER DELASSUS_SOLVER_SOURCES EXCLUDE REGEX ".*/solvers/fclib_raw\\.cpp$")
-# libfclib (and the serial HDF5 it is built on) is seen by solvers/fclib_raw.cpp alone: its own
-# target, so the serial HDF5 headers never reach a file that uses PETSc's (Open MPI) HDF5.
-add_library(delassus_fclib STATIC ${CMAKE_SOURCE_DIR}/solvers/fclib_raw.cpp)
+# Libraries by layer (README "Layout"); each links only the layers below it.
+#   solvers (+ fclib)  <-  engine  <-  io  <-  cases  <-  run  <-  apps/delassus
+#   solvers, app       <-  fctool  <-  apps/delassus-fc
+# Headers are included by their path from the repository (solvers/...) or from src/ (engine/...).
+function(delassus_library name)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${ARGN})
+  add_library(${name} ${sources})
+  target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/src)
+endfunction()
+
+# libfclib (and the serial HDF5 it is built on) is seen by solvers/fclib/fclib_raw.cpp alone: its
+# own target, so the serial HDF5 headers never reach a file that uses PETSc's (Open MPI) HDF5.
+add_library(delassus_fclib STATIC ${CMAKE_SOURCE_DIR}/solvers/fclib/fclib_raw.cpp)
+target_include_directories(delassus_fclib PRIVATE ${CMAKE_SOURCE_DIR})
 target_link_libraries(delassus_fclib PRIVATE FCLIB::fclib)
-add_library(delassus_fc ${DELASSUS_SOLVER_SOURCES})
-target_include_directories(delassus_fc PUBLIC ${CMAKE_SOURCE_DIR}/solvers ${CMAKE_SOURCE_DIR}/src)
-target_include_directories(delassus_fc PRIVATE ${HDF5_INCLUDE_DIRS}) # petscviewerhdf5.h (fclib_io.cpp)
-target_link_libraries(delassus_fc PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen)
-target_link_libraries(delassus_fc PRIVATE delassus_fclib)
 
-# The simulator: particles, detection, assembly, time step, cases, output.
-file(GLOB DELASSUS_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.cpp)
-list(FILTER DELASSUS_SIM_SOURCES EXCLUDE REGEX ".*/src/main_[a-z_]*\\.cpp$")
-add_library(delassus_sim ${DELASSUS_SIM_SOURCES})
-target_include_directories(delassus_sim PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(delassus_sim PUBLIC ${HDF5_DEFINITIONS})
-target_link_libraries(delassus_sim PUBLIC delassus_fc ${HDF5_C_LIBRARIES} PkgConfig::YAML)
+# The frictional-contact solvers: interface, registry, residual, impls/, local/, fclib/.
+file(GLOB_RECURSE DELASSUS_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/solvers/*.cpp)
+list(FILTER DELASSUS_SOLVER_SOURCES EXCLUDE REGEX ".*/solvers/fclib/fclib_raw\\.cpp$")
+add_library(delassus_solvers ${DELASSUS_SOLVER_SOURCES})
+target_include_directories(delassus_solvers PUBLIC ${CMAKE_SOURCE_DIR})
+target_include_directories(delassus_solvers PRIVATE ${HDF5_INCLUDE_DIRS}) # petscviewerhdf5.h (fclib_io.cpp)
+target_link_libraries(delassus_solvers PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen)
+target_link_libraries(delassus_solvers PRIVATE delassus_fclib)
 
-add_executable(delassus src/main_delassus.cpp)
-target_link_libraries(delassus PRIVATE delassus_sim)
+# The program frame: PetscInitialize, one-line errors, case files, the unused-option check.
+delassus_library(delassus_app ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
+target_link_libraries(delassus_app PUBLIC PkgConfig::PETSC MPI::MPI_CXX PkgConfig::YAML)
 
-if(EXISTS ${CMAKE_SOURCE_DIR}/src/main_delassus_fc.cpp)
-  add_executable(delassus-fc src/main_delassus_fc.cpp)
-  target_link_libraries(delassus-fc PRIVATE delassus_sim)
-endif()
+# The engine: world, contact detection, assembly of W and q, the time step.
+delassus_library(delassus_engine ${CMAKE_SOURCE_DIR}/src/engine/*.cpp)
+target_link_libraries(delassus_engine PUBLIC delassus_solvers)
+
+# Files: the run file, checkpoints, FCLIB dumps.
+delassus_library(delassus_io ${CMAKE_SOURCE_DIR}/src/io/*.cpp)
+target_include_directories(delassus_io PUBLIC ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(delassus_io PUBLIC ${HDF5_DEFINITIONS})
+target_link_libraries(delassus_io PUBLIC delassus_engine ${HDF5_C_LIBRARIES})
+
+# The cases: spheres, packing, split_bottom/.
+delassus_library(delassus_cases ${CMAKE_SOURCE_DIR}/src/cases/*.cpp)
+target_link_libraries(delassus_cases PUBLIC delassus_io)
+
+# The simulation driver (time loop, run control, checkpoint control).
+delassus_library(delassus_run ${CMAKE_SOURCE_DIR}/src/run/*.cpp)
+target_link_libraries(delassus_run PUBLIC delassus_cases delassus_app)
+
+# delassus-fc's body: FCLIB problems solved by any registered solver.
+delassus_library(delassus_fctool ${CMAKE_SOURCE_DIR}/src/fctool/*.cpp)
+target_link_libraries(delassus_fctool PUBLIC delassus_solvers delassus_app)
+
+add_executable(delassus apps/delassus.cpp)
+target_link_libraries(delassus PRIVATE delassus_run)
+add_executable(delassus-fc apps/delassus-fc.cpp)
+target_link_libraries(delassus-fc PRIVATE delassus_fctool)
 
 if(EXISTS ${CMAKE_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

@@ -3,7 +3,7 @@ file(GLOB DELASSUS_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/b
 foreach(src ${DELASSUS_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE delassus_sim)
+  target_link_libraries(${name} PRIVATE delassus_run)
 endforeach()
 
 # siconos-fc (tools/bench-fc, part b): built only when Siconos numerics is found (Debian

@@ -10,8 +10,8 @@
 //   bench_fc -mode count -file F.hdf5 [-local ...] [-k1 ...] [-k2 ...]
 //     under valgrind --tool=callgrind --instr-atstart=no: dumps the instruction counts of k1 and
 //     k2 sweeps and of k1 and k2 MatMults (dumps 1..4, in that order).
-#include "fc.hpp"
-#include "fclib_io.hpp"
+#include "solvers/fc.hpp"
+#include "solvers/fclib/fclib_io.hpp"
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>

@@ -2,9 +2,9 @@
 // W, measured side by side in one run so the ratio (detection + assembly) / MatMult and the
 // time per contact are comparable across N on a shared, noisy machine.
 //   bench_step [-n 2000,10000,50000] [-reps 5] [-shuffle]
-#include "assemble.hpp"
-#include "detect.hpp"
-#include "run.hpp"
+#include "engine/assemble.hpp"
+#include "engine/detect.hpp"
+#include "app/program.hpp"
 
 #include <algorithm>
 #include <random>

@@ -6,7 +6,7 @@
 //   u = W r + q,  û = u + [mu‖u_T‖, 0, 0],  K* ∋ û ⊥ r ∈ K,  K = {‖r_T‖ ≤ mu r_N}.
 #pragma once
 
-#include "petsc_compat.hpp"
+#include "solvers/petsc_compat.hpp"
 
 #include <petscmat.h>
 

@@ -2,7 +2,7 @@
 // (N, T1, T2), the Coulomb cone K_mu = {‖r_T‖ ≤ mu r_N} and its polar.
 #pragma once
 
-#include "petsc_compat.hpp"
+#include "solvers/petsc_compat.hpp"
 
 #include <cmath>
 

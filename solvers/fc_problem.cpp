@@ -1,5 +1,5 @@
 // FCProblem creation: W as BAIJ bs 3 with exact preallocation, q and mu matching its rows.
-#include "fc.hpp"
+#include "solvers/fc.hpp"
 
 namespace delassus {
 

@@ -1,6 +1,6 @@
 // Registers every built-in solver (like KSPRegisterAll). Each solver file defines its
 // FCCreate_<name>; adding one is a line here and a file, nothing else.
-#include "fc.hpp"
+#include "solvers/fc.hpp"
 
 namespace delassus {
 

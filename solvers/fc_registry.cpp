@@ -1,5 +1,5 @@
 // The solver registry: name -> factory, like KSPRegister/KSPSetType.
-#include "fc.hpp"
+#include "solvers/fc.hpp"
 
 #include <map>
 

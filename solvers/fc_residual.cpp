@@ -1,6 +1,6 @@
 // The natural-map residual, computed from r alone (u = W r + q), identical to Siconos'.
-#include "fc.hpp"
-#include "fc_cone.hpp"
+#include "solvers/fc.hpp"
+#include "solvers/fc_cone.hpp"
 
 #include <algorithm>
 #include <cmath>

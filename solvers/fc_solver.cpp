@@ -1,6 +1,6 @@
 // FCSolver's common part: options, the solve wrapper (timing, warm start, independent
 // residual, on-failure policy), convergence test, monitor and view.
-#include "fc.hpp"
+#include "solvers/fc.hpp"
 
 #include <cmath>
 

@@ -40,7 +40,7 @@ endfunction()
 # tests/gtest_petsc_main.cpp; each TEST becomes a CTest test.
 function(delassus_gtest target)
   add_executable(${target} ${ARGN} ${CMAKE_SOURCE_DIR}/tests/gtest_petsc_main.cpp)
-  target_link_libraries(${target} PRIVATE delassus_sim GTest::gtest)
+  target_link_libraries(${target} PRIVATE delassus_run GTest::gtest)
   # Discovery at test time (not build time): MPI start-up under the sanitizers is slow and
   # needs the test environment (ASAN_OPTIONS, Open MPI as root).
   # CMake 3.25's gtest_discover_tests splits a list-valued ENVIRONMENT into separate properties,

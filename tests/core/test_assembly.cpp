@@ -1,7 +1,7 @@
 // W assembled by delassus against PETSc's own products H M^-1 H^T; H against the geometric
 // relative velocity at the contact points; the cell-list detection against all pairs.
-#include "assemble.hpp"
-#include "detect.hpp"
+#include "engine/assemble.hpp"
+#include "engine/detect.hpp"
 
 #include <gtest/gtest.h>
 

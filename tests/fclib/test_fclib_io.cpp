@@ -2,7 +2,7 @@
 // and require W, q, mu, r, u and the guess identical (exactly: the file stores doubles). Runs
 // on PETSC_COMM_WORLD, so under mpiexec -n 2 (CMakeLists.txt) the load distributes W by
 // contact rows and the write gathers it to rank 0.
-#include "fclib_io.hpp"
+#include "solvers/fclib/fclib_io.hpp"
 
 #include <gtest/gtest.h>
 

@@ -2,8 +2,8 @@
 // against central finite differences at random points away from the kinks; on the kinks, the
 // element returned is the limit of the Jacobians from the documented side (checked with finite
 // differences at points approaching the kink); zeros at hand-made one-contact solutions.
-#include "fc_cone.hpp"
-#include "fc_ncp_functions.hpp"
+#include "solvers/fc_cone.hpp"
+#include "solvers/local/fc_ncp_functions.hpp"
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>

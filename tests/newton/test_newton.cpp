@@ -3,7 +3,7 @@
 // carries its weight, spheres and boxes with sliding contacts; every answer checked with the
 // tests' own dense residual, not the solver's. NewtonSolvers.* run on PETSC_COMM_WORLD, so the
 // same tests exercise MATMPIBAIJ + MUMPS under mpiexec -n 2 (CMakeLists.txt).
-#include "fc.hpp"
+#include "solvers/fc.hpp"
 #include "test_problems.hpp"
 
 #include <gtest/gtest.h>

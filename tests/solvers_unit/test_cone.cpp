@@ -1,7 +1,7 @@
 // Projection onto the Coulomb cone (fc_cone.hpp) against its defining properties and against
 // brute-force minimisation of the distance over a parametrisation of K.
 #include "brute_force.hpp"
-#include "fc_cone.hpp"
+#include "solvers/fc_cone.hpp"
 #include "test_problems.hpp"
 
 #include <gtest/gtest.h>

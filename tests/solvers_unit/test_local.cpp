@@ -3,7 +3,7 @@
 // energy with the answer's own De Saxcé shift, agreement of all solvers on diag(a,b,b)
 // blocks, and the Alart–Curnier Jacobian against finite differences.
 #include "brute_force.hpp"
-#include "fc_local.hpp"
+#include "solvers/local/fc_local.hpp"
 
 #include <gtest/gtest.h>
 

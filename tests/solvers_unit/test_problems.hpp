@@ -4,7 +4,7 @@
 // communicator; plus the tests' own (dense, independent) residual.
 #pragma once
 
-#include "fc.hpp"
+#include "solvers/fc.hpp"
 
 #include <Eigen/Dense>
 

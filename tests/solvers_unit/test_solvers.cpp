@@ -2,7 +2,7 @@
 // ordering; pjacobi; apgd in both modes) on small multi-contact problems built by hand, checked
 // with the tests' own dense residual and against closed-form impulses. Run on PETSC_COMM_WORLD,
 // so the same tests exercise MATMPIBAIJ under mpiexec -n 2 (see CMakeLists.txt).
-#include "fc.hpp"
+#include "solvers/fc.hpp"
 #include "test_problems.hpp"
 
 #include <gtest/gtest.h>

@@ -1,7 +1,7 @@
 // The split-bottom cell's geometry: rough surfaces where the options say, the split at lx/2, a
 // gas without overlaps, the grain count from the filling height.
-#include "case.hpp"
-#include "case_split_bottom.hpp"
+#include "cases/case.hpp"
+#include "cases/split_bottom/case_split_bottom.hpp"
 
 #include <gtest/gtest.h>
 

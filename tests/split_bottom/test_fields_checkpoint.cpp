@@ -1,8 +1,8 @@
 // The coarse-grained field accumulator against closed-form answers (a loaded column, a branch
 // cut by the grid, velocity fluctuations), and the checkpoint byte format (round trip,
 // truncation, checksum, slot fallback).
-#include "checkpoint.hpp"
-#include "fields.hpp"
+#include "io/checkpoint.hpp"
+#include "cases/split_bottom/fields.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,0 +1,287 @@
+// nsgs: nonsmooth (projected) Gauss–Seidel over contacts with 3x3 local solves.
+//
+// A sweep visits the contacts in the chosen order (-fc_nsgs_order natural|reverse|shuffle);
+// for contact i it forms c_i = q_i + Σ_{j≠i} W_ij r_j from the current r, solves the local
+// Coulomb problem (-fc_nsgs_local analytic|projection|newton_ac|hybrid, see fc_local.hpp) and
+// relaxes r_i ← ω r_i^local + (1 − ω) r_i (-fc_nsgs_omega; projected back onto K when ω > 1).
+// The sweep reads W's blocks in place (block CSR from MatGetRowIJ + MatSeqBAIJGetArray), so a
+// sweep with the analytic local solver costs about one MatMult.
+//
+// The convergence test costs a MatMult (u = W r + q and the natural map), so it runs every k
+// sweeps (-fc_nsgs_check_every k) or, by default (k = 0), on an adaptive schedule: the next
+// check is placed at half the number of sweeps the observed linear rate predicts, capped at
+// 1/8 of the sweeps done (so at most ~12% extra sweeps past the converged one). With
+// -fc_monitor and k = 0 every sweep is checked. Iterations count sweeps.
+//
+// Under MPI (MATMPIBAIJ) nsgs is a hybrid: Gauss–Seidel on the rank's diagonal part of W,
+// Jacobi on the coupling to other ranks' contacts, whose impulses (ghosts, gathered with a
+// VecScatter over the off-diagonal part's column map) are exchanged before every sweep. The
+// residual is the global one of the same r, identical in meaning for any number of ranks.
+// The Jacobi part converges more slowly (GranularFCC-6x6x6: 4829 sweeps on 2 ranks, 2332 on
+// one) and does not tolerate over-relaxation: keep ω ≤ 1 under MPI.
+#include "solvers/fc.hpp"
+#include "solvers/fc_cone.hpp"
+#include "solvers/local/fc_local.hpp"
+
+#include <petscmat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <optional>
+#include <random>
+
+namespace delassus {
+
+namespace {
+
+PetscLogEvent FC_NSGS_Sweep = 0, FC_NSGS_Exchange = 0;
+
+struct SweepData {
+  FCBlockCSR A;                 // diagonal part (all of W on one rank)
+  const PetscInt *diag;         // diagonal block index per row
+  const FCLocalBlock *blk;      // local-solver data per contact
+  const PetscScalar *cbase;     // q (+ off-rank coupling) per contact
+  const PetscScalar *mu;
+  const PetscInt *order;
+  FCLocalKind kind;
+  FCLocalParams prm;
+  PetscReal omega;
+};
+
+// c += B rb. The parentheses keep one add per block on each accumulator's dependency chain
+// (as PETSc's MatMult_SeqBAIJ_3 does): without them the sweep is latency-bound, 3x slower.
+inline void AddBlock(const PetscScalar *B, const PetscScalar *rb, PetscReal c[3]) {
+  const PetscReal r0 = rb[0], r1 = rb[1], r2 = rb[2];
+  c[0] += (B[0] * r0 + B[3] * r1 + B[6] * r2);
+  c[1] += (B[1] * r0 + B[4] * r1 + B[7] * r2);
+  c[2] += (B[2] * r0 + B[5] * r1 + B[8] * r2);
+}
+
+// One Gauss–Seidel sweep in place on r; returns the number of failed local solves.
+template <bool Relax>
+PetscInt Sweep(const SweepData &d, PetscScalar *r) {
+  const PetscInt *ia = d.A.ia, *ja = d.A.ja;
+  const PetscScalar *wa = d.A.a;
+  const bool closed_form = d.kind == FCLocalKind::analytic || d.kind == FCLocalKind::hybrid;
+  PetscInt failed = 0;
+  for (PetscInt n = 0; n < d.A.n; n++) {
+    const PetscInt i = d.order[n];
+    PetscReal c[3] = {d.cbase[3 * i], d.cbase[3 * i + 1], d.cbase[3 * i + 2]};
+    const PetscInt kd = d.diag[i];
+    for (PetscInt k = ia[i]; k < kd; k++) AddBlock(wa + 9 * k, r + 3 * ja[k], c);
+    for (PetscInt k = kd + 1; k < ia[i + 1]; k++) AddBlock(wa + 9 * k, r + 3 * ja[k], c);
+    PetscScalar *ri = r + 3 * i;
+    const FCLocalBlock &b = d.blk[i];
+    PetscReal rl[3] = {ri[0], ri[1], ri[2]};
+    if (closed_form && b.sphere) FCLocalAnalyticInv(d.mu[i], b.ia, b.ib, c, rl);
+    else if (!FCLocalSolve(d.kind, d.mu[i], b, c, rl, d.prm)) failed++;
+    if (Relax) {
+      for (int j = 0; j < 3; j++) ri[j] = d.omega * rl[j] + (1 - d.omega) * ri[j];
+      if (d.omega > 1) FCProjectCone(d.mu[i], ri);
+    } else {
+      ri[0] = rl[0], ri[1] = rl[1], ri[2] = rl[2];
+    }
+  }
+  return failed;
+}
+
+// When to test convergence next (see the header comment).
+class CheckSchedule {
+public:
+  CheckSchedule(PetscInt every, bool monitor, PetscReal rtol, PetscInt max_it)
+      : every_(every > 0 ? every : (monitor ? 1 : 0)), rtol_(rtol), max_it_(max_it),
+        next_(std::max<PetscInt>(every_, 1)) {}
+  bool due(PetscInt it) const { return it >= next_ || it >= max_it_; }
+  void checked(PetscInt it, PetscReal res) {
+    PetscInt step = every_;
+    if (!every_) {
+      step = std::max<PetscInt>(1, it / 8);
+      if (last_it_ > 0 && res > 0 && last_res_ > 0 && res < last_res_ && rtol_ > 0) {
+        const PetscReal rate = (std::log(res) - std::log(last_res_)) / (PetscReal)(it - last_it_);
+        const PetscReal remaining = (std::log(rtol_) - std::log(res)) / rate;
+        step = std::clamp<PetscInt>((PetscInt)(0.5 * remaining), 1, step);
+      }
+    }
+    last_it_ = it;
+    last_res_ = res;
+    next_ = it + step;
+  }
+
+private:
+  PetscInt every_;
+  PetscReal rtol_;
+  PetscInt max_it_, next_, last_it_ = 0;
+  PetscReal last_res_ = 0;
+};
+
+class FCNSGS : public FCSolver {
+public:
+  using FCSolver::FCSolver;
+
+protected:
+  PetscErrorCode setFromOptionsImpl(PetscOptionItems *PetscOptionsObject) override {
+    const char *orders[] = {"natural", "reverse", "shuffle"};
+    PetscInt io = order_;
+    PetscFunctionBeginUser;
+    PetscOptionsHeadBegin(PetscOptionsObject, "NSGS options");
+    PetscCall(FCLocalOptions(PetscOptionsObject, "nsgs", &local_, &prm_));
+    PetscCall(PetscOptionsReal("-nsgs_omega", "Relaxation factor", "FCNSGS", omega_, &omega_,
+                               nullptr));
+    PetscCall(PetscOptionsEList("-nsgs_order", "Contact ordering", "FCNSGS", orders, 3,
+                                orders[io], &io, nullptr));
+    PetscCall(PetscOptionsInt("-nsgs_seed", "Seed of the shuffled ordering", "FCNSGS", seed_,
+                              &seed_, nullptr));
+    PetscCall(PetscOptionsInt("-nsgs_check_every",
+                              "Test convergence every k sweeps (0: adaptive schedule)", "FCNSGS",
+                              check_every_, &check_every_, nullptr));
+    PetscOptionsHeadEnd();
+    PetscCheck(omega_ > 0 && omega_ < 2, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "-%snsgs_omega must lie in (0, 2), got %g", prefix_.c_str(), (double)omega_);
+    PetscCheck(check_every_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "-%snsgs_check_every must be >= 0, got %" PetscInt_FMT, prefix_.c_str(),
+               check_every_);
+    order_ = (int)io;
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
+  PetscErrorCode viewImpl(PetscViewer v) const override {
+    const char *orders[] = {"natural", "reverse", "shuffle"};
+    PetscFunctionBeginUser;
+    PetscCall(PetscViewerASCIIPrintf(
+        v, "local solver %s (tol %g, max_it %" PetscInt_FMT "), omega %g, order %s, check every %s\n",
+        FCLocalKindNames[(int)local_], (double)prm_.tol, prm_.max_it, (double)omega_,
+        orders[order_], check_every_ ? std::to_string(check_every_).c_str() : "adaptive"));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
+  PetscErrorCode solveImpl(const FCProblem &p, Vec r, Vec u, FCResult *res) override {
+    PetscFunctionBeginUser;
+    if (!FC_NSGS_Sweep) {
+      PetscCall(PetscLogEventRegister("FCNSGSSweep", MAT_CLASSID, &FC_NSGS_Sweep));
+      PetscCall(PetscLogEventRegister("FCNSGSExchange", MAT_CLASSID, &FC_NSGS_Exchange));
+    }
+    const char *name = p.name.c_str();
+    const std::string opt = "-" + prefix_ + "nsgs_local";
+    PetscBool mpi;
+    Mat Ad = p.W, Ao = nullptr;
+    const PetscInt *colmap = nullptr;
+    PetscCall(PetscObjectTypeCompare((PetscObject)p.W, MATMPIBAIJ, &mpi));
+    if (mpi) PetscCall(MatMPIBAIJGetSeqBAIJ(p.W, &Ad, &Ao, &colmap));
+
+    SweepData d;
+    std::vector<PetscInt> diag, order;
+    std::vector<FCLocalBlock> blocks;
+    PetscCall(FCLocalBlocksFromMat(p.W, local_, name, opt.c_str(), &blocks));
+    PetscCall(FCBlockCSRGet(Ad, name, &d.A));
+    PetscCall(FCBlockCSRDiagonal(d.A, name, &diag));
+    const PetscInt n = d.A.n;
+    order.resize(n);
+    std::iota(order.begin(), order.end(), 0);
+    if (order_ == 1) std::reverse(order.begin(), order.end());
+    std::optional<std::mt19937_64> rng; // seeding costs ~1 us: only when shuffling
+    if (order_ == 2) rng.emplace(seed_);
+    d.diag = diag.data();
+    d.blk = blocks.data();
+    d.order = order.data();
+    d.kind = local_;
+    d.prm = prm_;
+    d.omega = omega_;
+
+    // Off-rank coupling: ghost impulses gathered into lvec, cbase = q + B lvec per sweep.
+    FCBlockCSR B;
+    Vec lvec = nullptr;
+    VecScatter ghosts = nullptr;
+    std::vector<PetscScalar> cbase;
+    PetscInt nghost = 0;
+    if (Ao) {
+      PetscInt m, nb;
+      IS is;
+      PetscCall(MatGetLocalSize(Ao, &m, &nb));
+      nghost = nb / 3;
+      PetscCall(ISCreateBlock(PETSC_COMM_SELF, 3, nghost, colmap, PETSC_COPY_VALUES, &is));
+      PetscCall(VecCreateSeq(PETSC_COMM_SELF, 3 * nghost, &lvec));
+      PetscCall(VecScatterCreate(r, is, lvec, nullptr, &ghosts));
+      PetscCall(ISDestroy(&is));
+      if (nghost) PetscCall(FCBlockCSRGet(Ao, name, &B));
+      cbase.resize(3 * n);
+    }
+
+    const PetscScalar *qa, *mua;
+    PetscScalar *ra;
+    PetscCall(VecGetArrayRead(p.q, &qa));
+    PetscCall(VecGetArrayRead(p.mu, &mua));
+    d.cbase = Ao ? cbase.data() : qa;
+    d.mu = mua;
+    FCReason reason = FCReason::iterating;
+    CheckSchedule schedule(check_every_, monitor_, rtol_, max_it_);
+    PetscInt it = 0, failed = 0;
+    if (max_it_ == 0) { // no sweep at all: just the test of the given r
+      PetscReal scaled, e;
+      PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
+      reason = checkConvergence(0, scaled, e, res);
+    }
+    while (reason == FCReason::iterating) {
+      if (rng) std::shuffle(order.begin(), order.end(), *rng);
+      if (Ao) PetscCall(offRankCoupling(r, ghosts, lvec, B, qa, n, cbase.data()));
+      PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
+      PetscCall(VecGetArray(r, &ra));
+      failed += omega_ == 1 ? Sweep<false>(d, ra) : Sweep<true>(d, ra);
+      PetscCall(VecRestoreArray(r, &ra));
+      PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
+      it++;
+      if (!schedule.due(it)) continue;
+      PetscReal scaled, e;
+      PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
+      reason = checkConvergence(it, scaled, e, res);
+      schedule.checked(it, scaled);
+      if (reason == FCReason::diverged_max_it) {
+        PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPIU_INT, MPI_SUM, comm_));
+        if (failed) reason = FCReason::diverged_local;
+      }
+      failed = 0;
+    }
+    PetscCall(VecRestoreArrayRead(p.mu, &mua));
+    PetscCall(VecRestoreArrayRead(p.q, &qa));
+    PetscCall(FCBlockCSRRestore(&B));
+    PetscCall(FCBlockCSRRestore(&d.A));
+    PetscCall(VecScatterDestroy(&ghosts));
+    PetscCall(VecDestroy(&lvec));
+    res->iterations = it;
+    res->reason = reason;
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
+private:
+  // cbase = q + B r_ghost for the rank's contacts (B the off-diagonal part of W).
+  PetscErrorCode offRankCoupling(Vec r, VecScatter ghosts, Vec lvec, const FCBlockCSR &B,
+                                 const PetscScalar *qa, PetscInt n, PetscScalar *cbase) const {
+    const PetscScalar *ga;
+    PetscFunctionBeginUser;
+    PetscCall(PetscLogEventBegin(FC_NSGS_Exchange, 0, 0, 0, 0));
+    PetscCall(VecScatterBegin(ghosts, r, lvec, INSERT_VALUES, SCATTER_FORWARD));
+    PetscCall(VecScatterEnd(ghosts, r, lvec, INSERT_VALUES, SCATTER_FORWARD));
+    PetscCall(VecGetArrayRead(lvec, &ga));
+    for (PetscInt i = 0; i < n; i++) {
+      PetscReal c[3] = {qa[3 * i], qa[3 * i + 1], qa[3 * i + 2]};
+      if (B.M)
+        for (PetscInt k = B.ia[i]; k < B.ia[i + 1]; k++) AddBlock(B.a + 9 * k, ga + 3 * B.ja[k], c);
+      cbase[3 * i] = c[0], cbase[3 * i + 1] = c[1], cbase[3 * i + 2] = c[2];
+    }
+    PetscCall(VecRestoreArrayRead(lvec, &ga));
+    PetscCall(PetscLogEventEnd(FC_NSGS_Exchange, 0, 0, 0, 0));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
+  FCLocalKind local_ = FCLocalKind::hybrid;
+  FCLocalParams prm_;
+  PetscReal omega_ = 1.0;
+  PetscInt seed_ = 0, check_every_ = 0;
+  int order_ = 0;
+};
+
+} // namespace
+
+std::unique_ptr<FCSolver> FCCreate_nsgs(MPI_Comm comm) { return std::make_unique<FCNSGS>(comm); }
+
+} // namespace delassus

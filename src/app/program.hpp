@@ -1,0 +1,17 @@
+// The frame of every delassus program: options, errors, the unused-option check.
+#pragma once
+
+#include "solvers/petsc_compat.hpp"
+
+namespace delassus {
+
+// PetscInitialize, body(), PetscFinalize. Errors come back as one line
+// "<program>: error: <cause>" (PETSc's traceback with -delassus_traceback) and a non-zero
+// exit status.
+int RunProgram(int argc, char **argv, const char *help, PetscErrorCode (*body)());
+
+// Errors naming every option that was given but never used (misspelled or meant for another
+// case or solver), so nothing is silently ignored.
+PetscErrorCode CheckOptionsUsed();
+
+} // namespace delassus

@@ -1,0 +1,72 @@
+// A case builds the world from its options and may steer the run (stages, measurements).
+// Cases are registered by name like solvers and chosen with -case_type.
+#pragma once
+
+#include "io/output.hpp"
+#include "engine/step.hpp"
+#include "engine/world.hpp"
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace delassus {
+
+class Case {
+public:
+  virtual ~Case() = default;
+  // Reads the case's own options and builds the bodies (after the -world_ options are set).
+  virtual PetscErrorCode build(World *w) = 0;
+  // Before each step: stage switches; *stop ends the run after this point.
+  virtual PetscErrorCode beforeStep(World *w, bool *stop) {
+    (void)w;
+    *stop = false;
+    return PETSC_SUCCESS;
+  }
+  // After each step: lambda and measurements.
+  virtual PetscErrorCode afterStep(const World &w, const Stepper &st, StepRecord *rec, Output *out) {
+    (void)w, (void)st, (void)rec, (void)out;
+    return PETSC_SUCCESS;
+  }
+  // At the end of a completed run, before the output file is closed.
+  virtual PetscErrorCode finish(const World &w, Output *out) {
+    (void)w, (void)out;
+    return PETSC_SUCCESS;
+  }
+  // Checkpoint: the case's own state (stage, counters, accumulators). loadState runs after
+  // build() and after the world's state was restored; it re-derives what follows from the
+  // stage and the options (gravity, driven velocities, forces).
+  virtual PetscErrorCode saveState(std::vector<char> *bytes) const {
+    bytes->clear();
+    return PETSC_SUCCESS;
+  }
+  virtual PetscErrorCode loadState(World *w, const std::vector<char> &bytes) {
+    (void)w, (void)bytes;
+    return PETSC_SUCCESS;
+  }
+  // A short word for progress lines (the stage), and whether the case ends the run itself
+  // (then -run_steps/-run_t_end are optional limits).
+  virtual std::string status() const { return {}; }
+  // Solver -fc_atol for the coming step when > 0 (a stage that must come to rest may need a
+  // tighter one than the rest of the run); 0 keeps -fc_atol.
+  virtual PetscReal solverAtol() const { return 0; }
+  virtual bool endsRun() const { return false; }
+  std::string name;
+};
+
+using CaseFactory = std::function<std::unique_ptr<Case>()>;
+PetscErrorCode CaseRegister(const char *name, CaseFactory f);
+PetscErrorCode CaseRegisterAll();
+PetscErrorCode CaseCreate(const char *name, std::unique_ptr<Case> *c);
+
+// Options shared by cases: -world_dt, -world_gravity, -world_alert, -world_mu, ...
+PetscErrorCode WorldSetFromOptions(World *w);
+// Validates a built world: positive radii and masses, mu >= 0, overlaps within tolerance.
+PetscErrorCode WorldValidate(const World &w);
+
+// Reads a list option: returns false when absent, errors when present with a wrong length.
+PetscErrorCode OptionsGetRealList(const char *name, PetscInt expected_multiple, std::vector<PetscReal> *v,
+                                  bool *found);
+
+} // namespace delassus

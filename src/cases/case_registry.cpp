@@ -1,0 +1,124 @@
+#include "cases/case.hpp"
+
+#include "engine/detect.hpp"
+
+#include <map>
+
+namespace delassus {
+
+std::unique_ptr<Case> CaseCreate_spheres();
+std::unique_ptr<Case> CaseCreate_packing();
+std::unique_ptr<Case> CaseCreate_split_bottom();
+
+static std::map<std::string, CaseFactory> &cases() {
+  static std::map<std::string, CaseFactory> m;
+  return m;
+}
+
+PetscErrorCode CaseRegister(const char *name, CaseFactory f) {
+  cases()[name] = std::move(f);
+  return PETSC_SUCCESS;
+}
+
+PetscErrorCode CaseRegisterAll() {
+  static bool done = false;
+  PetscFunctionBeginUser;
+  if (done) PetscFunctionReturn(PETSC_SUCCESS);
+  done = true;
+  PetscCall(CaseRegister("spheres", CaseCreate_spheres));
+  PetscCall(CaseRegister("packing", CaseCreate_packing));
+  PetscCall(CaseRegister("split_bottom", CaseCreate_split_bottom));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CaseCreate(const char *name, std::unique_ptr<Case> *c) {
+  PetscFunctionBeginUser;
+  PetscCall(CaseRegisterAll());
+  auto it = cases().find(name);
+  if (it == cases().end()) {
+    std::string known;
+    for (auto &kv : cases()) known += " " + kv.first;
+    SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_UNKNOWN_TYPE, "unknown -case_type '%s'; known:%s", name, known.c_str());
+  }
+  *c = it->second();
+  (*c)->name = name;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode OptionsGetRealList(const char *name, PetscInt multiple, std::vector<PetscReal> *v, bool *found) {
+  PetscFunctionBeginUser;
+  PetscInt n = 0;
+  PetscBool flg;
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, name, &flg));
+  *found = flg;
+  v->clear();
+  if (!flg) PetscFunctionReturn(PETSC_SUCCESS);
+  // Options are strings: size the buffer by counting commas.
+  std::vector<char> buf(1 << 20);
+  PetscCall(PetscOptionsGetString(nullptr, nullptr, name, buf.data(), buf.size(), &flg));
+  const char *str = buf.data();
+  PetscCheck(str[0], PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "option %s needs a comma-separated list of numbers", name);
+  n = 1;
+  for (const char *p = str; *p; p++) n += *p == ',';
+  v->resize(n);
+  PetscCall(PetscOptionsGetRealArray(nullptr, nullptr, name, v->data(), &n, &flg));
+  v->resize(n);
+  PetscCheck(multiple <= 1 || n % multiple == 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ,
+             "option %s has %" PetscInt_FMT " numbers; expected a multiple of %" PetscInt_FMT, name, n, multiple);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode WorldSetFromOptions(World *w) {
+  PetscFunctionBeginUser;
+  WorldParams &p = w->par;
+  PetscReal g[3] = {p.gravity.x(), p.gravity.y(), p.gravity.z()}, yr[2] = {p.y_lo, p.y_hi};
+  PetscInt ng = 3, ny = 2;
+  PetscBool per = p.periodic_y ? PETSC_TRUE : PETSC_FALSE, fy, fg;
+  PetscOptionsBegin(PETSC_COMM_WORLD, "world_", "World options", "World");
+  PetscCall(PetscOptionsReal("-dt", "Time step (s)", "World", p.dt, &p.dt, nullptr));
+  PetscCall(PetscOptionsRealArray("-gravity", "Gravity vector (m/s^2)", "World", g, &ng, &fg));
+  PetscCall(PetscOptionsReal("-alert", "Alert distance as a fraction of R_min", "World", p.alert, &p.alert, nullptr));
+  PetscCall(PetscOptionsReal("-mu", "Sphere-sphere friction coefficient", "World", w->mu_spheres, &w->mu_spheres, nullptr));
+  PetscCall(PetscOptionsBool("-periodic_y", "Periodic in y", "World", per, &per, nullptr));
+  PetscCall(PetscOptionsRealArray("-y_range", "Periodic y interval y_lo,y_hi (m)", "World", yr, &ny, &fy));
+  PetscCall(PetscOptionsReal("-overlap_tol", "Initial overlap allowed, fraction of the smaller radius", "World",
+                             p.overlap_tol, &p.overlap_tol, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(!fg || ng == 3, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ, "-world_gravity needs 3 numbers, got %" PetscInt_FMT, ng);
+  PetscCheck(!fy || ny == 2, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ, "-world_y_range needs 2 numbers (y_lo,y_hi)");
+  PetscCheck(p.dt > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_dt must be positive, got %g", p.dt);
+  PetscCheck(p.alert >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_alert must be >= 0, got %g", p.alert);
+  PetscCheck(w->mu_spheres >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_mu must be >= 0, got %g",
+             w->mu_spheres);
+  p.gravity = Vec3(g[0], g[1], g[2]);
+  p.periodic_y = per;
+  p.y_lo = yr[0];
+  p.y_hi = yr[1];
+  PetscCheck(!per || p.y_hi > p.y_lo, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-world_y_range: y_hi (%g) must exceed y_lo (%g)", p.y_hi, p.y_lo);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode WorldValidate(const World &w) {
+  PetscFunctionBeginUser;
+  for (PetscInt b = 0; b < w.s.size(); b++) {
+    PetscCheck(w.s.radius(b) > 0 && std::isfinite(w.s.radius(b)), PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+               "sphere %" PetscInt_FMT ": radius must be positive, got %g", b, w.s.radius(b));
+    PetscCheck(w.s.x.col(b).allFinite() && w.s.v.col(b).allFinite(), PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+               "sphere %" PetscInt_FMT ": position and velocity must be finite", b);
+    PetscCheck(w.s.kind[b] != BodyKind::mobile || (w.s.invm(b) > 0 && std::isfinite(w.s.invm(b))),
+               PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "sphere %" PetscInt_FMT ": mass must be positive and finite", b);
+  }
+  for (const Plane &p : w.planes) {
+    PetscCheck(p.mu >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "plane %s: mu must be >= 0, got %g",
+               p.name.c_str(), p.mu);
+    PetscCheck(std::fabs(p.normal.norm() - 1) < 1e-12, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+               "plane %s: normal must be a unit vector", p.name.c_str());
+  }
+  PetscCheck(!w.piston.active || w.piston.mass > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-piston_mass must be positive, got %g", w.piston.mass);
+  PetscCall(CheckInitialOverlaps(w));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace delassus

@@ -1,0 +1,253 @@
+#include "engine/assemble.hpp"
+
+#include <algorithm>
+
+namespace delassus {
+
+namespace {
+
+// What the two bodies of contact k contribute to its blocks of W = H M^-1 H^T: a mobile sphere
+// has inverse mass 1/m on v and 1/I on omega, seen at its contact points as R^2/I (see
+// ContactJacobian); the piston (always body i) 1/m_p on v_z only; planes and driven spheres
+// nothing (kinematic).
+struct RowMass {
+  double ti = 0, pi = 0, ci = 0; // body i: translational (sphere), piston, rotational
+  double tj = 0, cj = 0;         // body j, always a sphere
+};
+
+RowMass RowMassOf(const World &w, PetscInt k) {
+  const Spheres &s = w.s;
+  const PetscInt i = w.c.i[k], j = w.c.j[k];
+  RowMass m;
+  if (BodyHasDofs(w, i)) {
+    if (i < s.size()) m.ti = s.invm(i), m.ci = s.invI(i) * s.radius(i) * s.radius(i);
+    else m.pi = 1 / w.piston.mass;
+  }
+  if (BodyHasDofs(w, j)) m.tj = s.invm(j), m.cj = s.invI(j) * s.radius(j) * s.radius(j);
+  return m;
+}
+
+// How block (k, l) couples its contacts, one bit pair per body of k: body i_k is shared (1) and
+// is body j of l (2); body j_k is shared (4) and is body j of l (8).
+enum : uint8_t { kShareI = 1, kSideI = 2, kShareJ = 4, kSideJ = 8 };
+
+// Block W_kl (column-major, the BAIJ layout). A shared body b with translational signs s_k, s_l
+// (+1 as body j, -1 as body i) adds s_k s_l m_b F_k F_l^T + c_b G_k G_l^T for a sphere
+// (G = F [n]x, rows 0, -t2, t1) and m_p (F_k e_z)(F_l e_z)^T for the piston. Every entry of
+// G_k G_l^T is one of the dot products D = F_k F_l^T.
+void DelassusBlock(const double *f, const double *g, const RowMass &m, uint8_t code, double *blk) {
+  // The code bits select the terms by arithmetic: the shared body changes irregularly along a row.
+  const double shi = code & kShareI, si = 1.0 - (code & kSideI);                  // s_k = -1
+  const double shj = (code & kShareJ) >> 2, sj = double((code & kSideJ) >> 2) - 1; // s_k = +1
+  const double a = shi * si * m.ti + shj * sj * m.tj, rot = shi * m.ci + shj * m.cj, pis = shi * si * m.pi;
+  const double d00 = f[0] * g[0] + f[1] * g[1] + f[2] * g[2], d01 = f[0] * g[3] + f[1] * g[4] + f[2] * g[5],
+               d02 = f[0] * g[6] + f[1] * g[7] + f[2] * g[8], d10 = f[3] * g[0] + f[4] * g[1] + f[5] * g[2],
+               d11 = f[3] * g[3] + f[4] * g[4] + f[5] * g[5], d12 = f[3] * g[6] + f[4] * g[7] + f[5] * g[8],
+               d20 = f[6] * g[0] + f[7] * g[1] + f[8] * g[2], d21 = f[6] * g[3] + f[7] * g[4] + f[8] * g[5],
+               d22 = f[6] * g[6] + f[7] * g[7] + f[8] * g[8];
+  blk[0] = a * d00, blk[1] = a * d10, blk[2] = a * d20;
+  blk[3] = a * d01, blk[4] = a * d11 + rot * d22, blk[5] = a * d21 - rot * d12;
+  blk[6] = a * d02, blk[7] = a * d12 - rot * d21, blk[8] = a * d22 + rot * d11;
+  if (pis != 0)
+    for (int q = 0; q < 3; q++)
+      for (int r = 0; r < 3; r++) blk[3 * q + r] += pis * f[3 * r + 2] * g[3 * q + 2];
+}
+
+} // namespace
+
+bool BodyHasDofs(const World &w, PetscInt b) {
+  if (b < w.s.size()) return w.s.kind[b] == BodyKind::mobile;
+  return b == w.pistonId() && w.piston.active;
+}
+
+Vec6 BodyInvMass(const World &w, PetscInt b) {
+  Vec6 m = Vec6::Zero();
+  if (b < w.s.size()) {
+    if (w.s.kind[b] == BodyKind::mobile) m << Vec3::Constant(w.s.invm(b)), Vec3::Constant(w.s.invI(b));
+  } else if (b == w.pistonId()) {
+    m(2) = 1 / w.piston.mass;
+  }
+  return m;
+}
+
+Vec6 BodyVelocity(const World &w, PetscInt b, const Points &v, const Points &omega, double vz) {
+  Vec6 u = Vec6::Zero();
+  if (b < w.s.size()) {
+    if (w.s.kind[b] == BodyKind::mobile) u << v.col(b), omega.col(b);
+    else u.head<3>() = w.s.v_drive.col(b);
+  } else if (b == w.pistonId()) {
+    u(2) = vz;
+  } else {
+    u.head<3>() = w.planes[b - w.s.size()].velocity;
+  }
+  return u;
+}
+
+void ContactJacobian(const World &w, PetscInt k, Jac *Ji, Jac *Jj) {
+  const Contacts &c = w.c;
+  // Contact point: x_i + R_i n on body i, x_j - R_j n on sphere j; u = v_point,j - v_point,i.
+  // omega x (-R n) = R [n]x omega, so both rotational blocks are +R F [n]x (F: rows n, t1, t2),
+  // and for the right-handed orthonormal frame (t2 = n x t1) the rows of F [n]x are 0, -t2, t1.
+  const double *n = c.n.col(k).data(), *t1 = c.t1.col(k).data(), *t2 = c.t2.col(k).data();
+  const PetscInt i = c.i[k], j = c.j[k];
+  const double ri = i < w.s.size() ? w.s.radius(i) : 0, rj = w.s.radius(j);
+  for (int d = 0; d < 3; d++) {
+    (*Jj)(0, d) = n[d], (*Jj)(1, d) = t1[d], (*Jj)(2, d) = t2[d];
+    (*Jj)(0, 3 + d) = 0, (*Jj)(1, 3 + d) = rj * -t2[d], (*Jj)(2, 3 + d) = rj * t1[d];
+    (*Ji)(0, d) = -n[d], (*Ji)(1, d) = -t1[d], (*Ji)(2, d) = -t2[d];
+    (*Ji)(0, 3 + d) = 0, (*Ji)(1, 3 + d) = ri * -t2[d], (*Ji)(2, 3 + d) = ri * t1[d];
+  }
+}
+
+// W is written straight into PETSc's BAIJ arrays (MatSeqBAIJSetColumnIndices, MatSeqBAIJGetArray)
+// instead of one MatSetValuesBlocked per block row as DESIGN.md says: the sorted block columns
+// of every row are known here, and the per-block search and copy in MatSetValuesBlocked cost
+// more than computing the block. The preallocation (FCProblemCreate) stays exact.
+PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points &wfree,
+                               double vzfree, Assembly *a) {
+  PetscFunctionBeginUser;
+  const Contacts &c = w.c;
+  const PetscInt nc = c.size(), nb = w.pistonId() + 1;
+  AssembleWork &wk = a->work;
+
+  // Contacts of each body with dofs, ascending, in CSR (a contact appears under each of its
+  // bodies); an entry is 2 l + (1 if the body is j of contact l).
+  wk.start.assign(nb + 1, 0);
+  for (PetscInt k = 0; k < nc; k++) {
+    if (BodyHasDofs(w, c.i[k])) wk.start[c.i[k] + 1]++;
+    if (BodyHasDofs(w, c.j[k])) wk.start[c.j[k] + 1]++;
+  }
+  for (PetscInt b = 0; b < nb; b++) wk.start[b + 1] += wk.start[b];
+  wk.list.resize(wk.start[nb]);
+  wk.fill.assign(wk.start.begin(), wk.start.end() - 1);
+  for (PetscInt k = 0; k < nc; k++) {
+    if (BodyHasDofs(w, c.i[k])) wk.list[wk.fill[c.i[k]]++] = 2 * k;
+    if (BodyHasDofs(w, c.j[k])) wk.list[wk.fill[c.j[k]]++] = 2 * k + 1;
+  }
+
+  // Block-row sparsity: the contacts sharing a body with dofs, the union of two sorted lists.
+  size_t bound = nc;
+  for (PetscInt k = 0; k < nc; k++) bound += wk.start[c.i[k] + 1] - wk.start[c.i[k]] + wk.start[c.j[k] + 1] - wk.start[c.j[k]];
+  wk.cols.resize(bound);
+  wk.code.resize(bound);
+  wk.rowptr.resize(nc + 1);
+  wk.nnz.resize(nc);
+  wk.rowptr[0] = 0;
+  PetscInt nz = 0;
+  for (PetscInt k = 0; k < nc; k++) {
+    const PetscInt *p = wk.list.data() + wk.start[c.i[k]], *pe = wk.list.data() + wk.start[c.i[k] + 1];
+    const PetscInt *q = wk.list.data() + wk.start[c.j[k]], *qe = wk.list.data() + wk.start[c.j[k] + 1];
+    while (p < pe || q < qe) {
+      const PetscInt l = std::min(p < pe ? *p >> 1 : PETSC_MAX_INT, q < qe ? *q >> 1 : PETSC_MAX_INT);
+      uint8_t code = 0;
+      if (p < pe && *p >> 1 == l) code |= kShareI | (*p++ & 1 ? kSideI : 0);
+      if (q < qe && *q >> 1 == l) code |= kShareJ | (*q++ & 1 ? kSideJ : 0);
+      wk.cols[nz] = l;
+      wk.code[nz++] = code;
+    }
+    if (nz == wk.rowptr[k]) wk.cols[nz] = k, wk.code[nz++] = 0; // no body with dofs: a zero diagonal
+    wk.rowptr[k + 1] = nz;
+    wk.nnz[k] = nz - wk.rowptr[k];
+  }
+  PetscCall(FCProblemCreate(PETSC_COMM_SELF, nc, wk.nnz.data(), nullptr, &a->fc));
+  a->fc.name = "step " + std::to_string(w.step);
+
+  if (nz > 0) {
+    wk.frame.resize(nc);
+    for (PetscInt k = 0; k < nc; k++)
+      for (int d = 0; d < 3; d++) {
+        wk.frame[k][d] = c.n(d, k);
+        wk.frame[k][3 + d] = c.t1(d, k);
+        wk.frame[k][6 + d] = c.t2(d, k);
+      }
+    PetscScalar *v;
+    PetscCall(MatSeqBAIJSetColumnIndices(a->fc.W, wk.cols.data()));
+    PetscCall(MatSeqBAIJGetArray(a->fc.W, &v));
+    // W is symmetric (bit for bit: DelassusBlock(l, k) is the transpose of DelassusBlock(k, l)),
+    // so a block left of the diagonal is copied from its transpose, computed in an earlier row:
+    // the blocks right of row l's diagonal are met in order, as the rows k > l ask for (l, k),
+    // and next[l] points at the one asked for next.
+    wk.next.resize(nc);
+    for (PetscInt k = 0; k < nc; k++) {
+      const RowMass m = RowMassOf(w, k);
+      for (PetscInt e = wk.rowptr[k]; e < wk.rowptr[k + 1]; e++) {
+        const PetscInt l = wk.cols[e];
+        double *blk = v + 9 * e;
+        if (l < k) {
+          const double *b = v + 9 * wk.next[l]++;
+          blk[0] = b[0], blk[1] = b[3], blk[2] = b[6], blk[3] = b[1], blk[4] = b[4];
+          blk[5] = b[7], blk[6] = b[2], blk[7] = b[5], blk[8] = b[8];
+          continue;
+        }
+        DelassusBlock(wk.frame[k].data(), wk.frame[l].data(), m, wk.code[e], blk);
+        if (l == k) wk.next[k] = e + 1;
+      }
+    }
+    PetscCall(MatSeqBAIJRestoreArray(a->fc.W, &v));
+  }
+
+  PetscScalar *q, *mu;
+  PetscCall(VecGetArray(a->fc.q, &q));
+  PetscCall(VecGetArray(a->fc.mu, &mu));
+  for (PetscInt k = 0; k < nc; k++) {
+    Jac Ji, Jj; // q = H v_free + [g/dt, 0, 0]
+    ContactJacobian(w, k, &Ji, &Jj);
+    const Vec3 u = Ji * BodyVelocity(w, c.i[k], vfree, wfree, vzfree) + Jj * BodyVelocity(w, c.j[k], vfree, wfree, vzfree);
+    q[3 * k] = u(0) + c.gap[k] / w.par.dt;
+    q[3 * k + 1] = u(1);
+    q[3 * k + 2] = u(2);
+    mu[k] = c.mu[k];
+  }
+  PetscCall(VecRestoreArray(a->fc.mu, &mu));
+  PetscCall(VecRestoreArray(a->fc.q, &q));
+  PetscCall(MatAssemblyBegin(a->fc.W, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(a->fc.W, MAT_FINAL_ASSEMBLY));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode AssembleH(const World &w, Mat *H, Vec *minv) {
+  PetscFunctionBeginUser;
+  const Contacts &c = w.c;
+  const PetscInt nc = c.size();
+  PetscCall(MatCreateSeqAIJ(PETSC_COMM_SELF, 3 * nc, w.ndof, 12, nullptr, H));
+  auto dofs = [&](PetscInt b, PetscInt idx[6]) -> int {
+    if (b < w.s.size()) {
+      if (w.s.kind[b] != BodyKind::mobile) return 0;
+      for (int d = 0; d < 6; d++) idx[d] = w.s.dof[b] + d;
+      return 6;
+    }
+    if (b == w.pistonId() && w.piston.active) {
+      idx[0] = w.piston.dof;
+      return 1;
+    }
+    return 0;
+  };
+  for (PetscInt k = 0; k < nc; k++) {
+    Jac Ji, Jj;
+    ContactJacobian(w, k, &Ji, &Jj);
+    const PetscInt rows[3] = {3 * k, 3 * k + 1, 3 * k + 2};
+    for (auto [b, J] : {std::pair{c.i[k], &Ji}, std::pair{c.j[k], &Jj}}) {
+      PetscInt idx[6];
+      const int m = dofs(b, idx);
+      if (!m) continue;
+      Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor> blk =
+          m == 6 ? Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor>(*J) : J->col(2);
+      PetscCall(MatSetValues(*H, 3, rows, m, idx, blk.data(), ADD_VALUES));
+    }
+  }
+  PetscCall(MatAssemblyBegin(*H, MAT_FINAL_ASSEMBLY));
+  PetscCall(MatAssemblyEnd(*H, MAT_FINAL_ASSEMBLY));
+  PetscCall(VecCreateSeq(PETSC_COMM_SELF, w.ndof, minv));
+  for (PetscInt b = 0; b <= w.pistonId(); b++) {
+    PetscInt idx[6];
+    const int m = dofs(b, idx);
+    const Vec6 im = BodyInvMass(w, b);
+    if (m == 6) PetscCall(VecSetValues(*minv, 6, idx, im.data(), INSERT_VALUES));
+    if (m == 1) PetscCall(VecSetValue(*minv, idx[0], im(2), INSERT_VALUES));
+  }
+  PetscCall(VecAssemblyBegin(*minv));
+  PetscCall(VecAssemblyEnd(*minv));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace delassus

@@ -1,0 +1,49 @@
+// Local frames, the contact Jacobian H (u = H v), the Delassus operator W = H M^-1 H^T as
+// MATBAIJ (bs 3) with exact preallocation, and q = H v_free + [g/dt, 0, 0].
+//
+// Every body has a generalised velocity of 6 (v, omega) and a diagonal inverse mass of 6:
+// a mobile sphere (1/m, 1/I), the piston (only 1/m_p on v_z), planes and driven spheres
+// (zero: kinematic). One 3x6 Jacobian block per (contact, body) serves H, W, u and the update.
+#pragma once
+
+#include "engine/world.hpp"
+#include "solvers/fc.hpp"
+
+#include <array>
+
+namespace delassus {
+
+using Jac = Eigen::Matrix<double, 3, 6>;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
+// Jacobian blocks of contact k for body i and body j: u_k = Ji v_i + Jj v_j.
+void ContactJacobian(const World &w, PetscInt k, Jac *Ji, Jac *Jj);
+Vec6 BodyInvMass(const World &w, PetscInt body);
+bool BodyHasDofs(const World &w, PetscInt body);
+// Body velocity: free (mobile sphere, piston) as given in vfree/wfree/vz, prescribed otherwise.
+Vec6 BodyVelocity(const World &w, PetscInt body, const Points &v, const Points &omega,
+                  double piston_vz);
+
+// Buffers of one assembly, kept from step to step so that a warm step allocates no fresh memory.
+struct AssembleWork {
+  std::vector<PetscInt> start, list, fill; // contacts of each body with dofs (CSR)
+  std::vector<PetscInt> rowptr, cols, nnz, next;
+  std::vector<uint8_t> code;                 // how the contacts of a block share bodies
+  std::vector<std::array<double, 9>> frame; // n, t1, t2 of each contact
+};
+
+// The Jacobian blocks are not kept: ContactJacobian recomputes them from the frame in a few
+// operations, cheaper than storing and reloading 36 doubles per contact.
+struct Assembly {
+  FCProblem fc; // W, q, mu of this step
+  PetscLogEvent ev = 0;
+  AssembleWork work;
+};
+
+// Assembles W, q (using the free velocities) and mu for the current contacts.
+PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points &wfree,
+                               double piston_vzfree, Assembly *a);
+// H as MATAIJ (3 nc x ndof) and diag(M^-1) as a Vec over the dofs: for checks and tests.
+PetscErrorCode AssembleH(const World &w, Mat *H, Vec *minv);
+
+} // namespace delassus

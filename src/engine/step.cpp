@@ -1,0 +1,222 @@
+#include "engine/step.hpp"
+
+#include "engine/detect.hpp"
+
+#include <cmath>
+
+namespace delassus {
+
+PetscLogEvent Stepper::ev_detect = 0, Stepper::ev_assemble = 0, Stepper::ev_solve = 0,
+              Stepper::ev_update = 0, Stepper::ev_measure = 0, Stepper::ev_output = 0;
+
+PetscErrorCode Stepper::RegisterEvents() {
+  PetscFunctionBeginUser;
+  if (ev_detect) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscClassId id;
+  PetscCall(PetscClassIdRegister("Delassus", &id));
+  PetscCall(PetscLogEventRegister("Detect", id, &ev_detect));
+  PetscCall(PetscLogEventRegister("Assemble", id, &ev_assemble));
+  PetscCall(PetscLogEventRegister("Solve", id, &ev_solve));
+  PetscCall(PetscLogEventRegister("Update", id, &ev_update));
+  PetscCall(PetscLogEventRegister("Measure", id, &ev_measure));
+  PetscCall(PetscLogEventRegister("Output", id, &ev_output));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+Stepper::~Stepper() {
+  (void)VecDestroy(&r_);
+  (void)VecDestroy(&u_);
+  (void)FCProblemDestroy(&asm_.fc);
+}
+
+PetscErrorCode Stepper::setUp() {
+  PetscFunctionBeginUser;
+  PetscCall(RegisterEvents());
+  PetscCall(FCSolverCreateFromOptions(PETSC_COMM_SELF, "fc_", &solver_));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode Stepper::checkFinite() const {
+  PetscFunctionBeginUser;
+  const Spheres &s = w_->s;
+  for (PetscInt b = 0; b < s.size(); b++)
+    PetscCheck(s.x.col(b).allFinite() && s.v.col(b).allFinite() && s.w.col(b).allFinite(),
+               PETSC_COMM_SELF, PETSC_ERR_FP,
+               "step %" PetscInt_FMT " (t = %g s): sphere %" PetscInt_FMT
+               " has a non-finite position or velocity (x = %g %g %g, v = %g %g %g)",
+               w_->step, w_->t, b, s.x(0, b), s.x(1, b), s.x(2, b), s.v(0, b), s.v(1, b), s.v(2, b));
+  PetscCheck(std::isfinite(w_->piston.z) && std::isfinite(w_->piston.vz), PETSC_COMM_SELF, PETSC_ERR_FP,
+             "step %" PetscInt_FMT ": the piston has a non-finite position or velocity", w_->step);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// 1. Free velocities: mobile bodies under gravity (and the piston under its load), driven
+// bodies at their prescribed velocity.
+void Stepper::freeVelocities() {
+  World &w = *w_;
+  const Spheres &s = w.s;
+  const double dt = w.par.dt;
+  vfree_ = s.v;
+  wfree_ = s.w;
+  for (PetscInt b = 0; b < s.size(); b++) {
+    if (s.kind[b] == BodyKind::mobile) vfree_.col(b) += dt * w.par.gravity;
+    else vfree_.col(b) = s.v_drive.col(b);
+  }
+  vzfree_ = w.piston.vz;
+  if (w.piston.active) vzfree_ += dt * (w.par.gravity.z() - w.piston.force / w.piston.mass);
+}
+
+// 3-4. H, W and q; r starts from last step's world impulse seen in this step's frame.
+PetscErrorCode Stepper::assemble() {
+  PetscFunctionBeginUser;
+  PetscCall(AssembleProblem(*w_, vfree_, wfree_, vzfree_, &asm_));
+  const Contacts &c = w_->c;
+  PetscCall(VecDestroy(&r_));
+  PetscCall(VecDestroy(&u_));
+  PetscCall(MatCreateVecs(asm_.fc.W, &r_, &u_));
+  PetscScalar *ra;
+  PetscCall(VecGetArray(r_, &ra));
+  for (PetscInt k = 0; k < c.size(); k++) {
+    const Vec3 R = c.r_world.col(k);
+    ra[3 * k] = std::max(0.0, R.dot(c.n.col(k)));
+    ra[3 * k + 1] = R.dot(c.t1.col(k));
+    ra[3 * k + 2] = R.dot(c.t2.col(k));
+  }
+  PetscCall(VecRestoreArray(r_, &ra));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// 5. The frictional-contact problem, seen by the observers before and after.
+PetscErrorCode Stepper::solve(FCResult *res) {
+  World &w = *w_;
+  PetscFunctionBeginUser;
+  asm_.fc.name = "step " + std::to_string(w.step);
+  for (StepObserver *o : observers_) PetscCall(o->beforeSolve(w.step + 1, asm_.fc, r_));
+  PetscCall(solver_->solve(asm_.fc, r_, u_, res));
+  for (StepObserver *o : observers_) PetscCall(o->afterSolve(w.step + 1, asm_.fc, r_, u_, *res));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// 6. Velocities from the impulses (v+ = v_free + M^-1 H^T r), then positions; each contact's
+// impulse is kept in world coordinates for the next step's warm start.
+PetscErrorCode Stepper::update() {
+  World &w = *w_;
+  Spheres &s = w.s;
+  const Contacts &c = w.c;
+  const double dt = w.par.dt;
+  const PetscInt n = s.size();
+  PetscFunctionBeginUser;
+  s.v = vfree_;
+  s.w = wfree_;
+  w.piston.vz = vzfree_;
+  const PetscScalar *ra;
+  PetscCall(VecGetArrayRead(r_, &ra));
+  for (PetscInt k = 0; k < c.size(); k++) {
+    const Eigen::Map<const Vec3> r(ra + 3 * k);
+    Jac Ji, Jj;
+    ContactJacobian(w, k, &Ji, &Jj);
+    for (auto [b, J] : {std::pair{c.i[k], &Ji}, std::pair{c.j[k], &Jj}}) {
+      if (!BodyHasDofs(w, b)) continue;
+      const Vec6 dv = BodyInvMass(w, b).cwiseProduct(J->transpose() * r);
+      if (b < n) {
+        s.v.col(b) += dv.head<3>();
+        s.w.col(b) += dv.tail<3>();
+      } else {
+        w.piston.vz += dv(2);
+      }
+    }
+    Mat3 F;
+    F << c.n.col(k), c.t1.col(k), c.t2.col(k);
+    w.c.r_world.col(k) = F * r;
+  }
+  PetscCall(VecRestoreArrayRead(r_, &ra));
+  for (PetscInt b = 0; b < n; b++) {
+    if (s.kind[b] != BodyKind::mobile) s.v.col(b) = s.v_drive.col(b);
+    s.x.col(b) += dt * s.v.col(b);
+    if (w.par.periodic_y) {
+      const double L = w.ly();
+      s.x(1, b) -= L * std::floor((s.x(1, b) - w.par.y_lo) / L);
+    }
+  }
+  for (Plane &p : w.planes) p.point += dt * p.velocity;
+  if (w.piston.active) w.piston.z += dt * w.piston.vz;
+  w.t += dt;
+  w.step++;
+  PetscCall(checkFinite());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// 7. The step's record: forces on the planes and the piston, closed contacts, kinetic energy.
+PetscErrorCode Stepper::measure(const FCResult &res, StepRecord *rec) const {
+  const World &w = *w_;
+  const Spheres &s = w.s;
+  const Contacts &c = w.c;
+  const PetscInt n = s.size();
+  PetscFunctionBeginUser;
+  rec->step = w.step;
+  rec->t = w.t;
+  rec->piston_z = w.piston.z;
+  rec->piston_vz = w.piston.vz;
+  rec->n_contacts = c.size();
+  rec->fc_iterations = res.iterations;
+  rec->fc_residual = res.residual;
+  rec->fc_reason = (int)res.reason;
+  rec->plane_force.assign(3 * w.planes.size(), 0.0);
+  rec->piston_force = 0;
+  rec->n_closed = 0;
+  const PetscScalar *ra;
+  PetscCall(VecGetArrayRead(r_, &ra));
+  for (PetscInt k = 0; k < c.size(); k++) {
+    const Vec3 R = c.r_world.col(k);
+    const double rn = ra[3 * k];
+    if (rn > 0) rec->n_closed++;
+    const PetscInt i = c.i[k];
+    if (i >= n && i < w.pistonId())
+      for (int d = 0; d < 3; d++) rec->plane_force[3 * (i - n) + d] -= R(d) / w.par.dt;
+    if (i == w.pistonId()) rec->piston_force += rn / w.par.dt;
+  }
+  PetscCall(VecRestoreArrayRead(r_, &ra));
+  double ke = 0;
+  for (PetscInt b = 0; b < n; b++)
+    if (s.kind[b] == BodyKind::mobile)
+      ke += 0.5 * s.v.col(b).squaredNorm() / s.invm(b) +
+            (s.invI(b) > 0 ? 0.5 * s.w.col(b).squaredNorm() / s.invI(b) : 0.0);
+  if (w.piston.active) ke += 0.5 * w.piston.mass * w.piston.vz * w.piston.vz;
+  rec->kinetic = ke;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The seven stages of DESIGN.md section 1, each timed and logged.
+PetscErrorCode Stepper::step(StepRecord *rec) {
+  PetscFunctionBeginUser;
+  const double t0 = MPI_Wtime();
+  freeVelocities();
+  PetscCall(PetscLogEventBegin(ev_detect, 0, 0, 0, 0));
+  PetscCall(DetectContacts(w_, &detect_));
+  PetscCall(PetscLogEventEnd(ev_detect, 0, 0, 0, 0));
+  const double t1 = MPI_Wtime();
+  PetscCall(PetscLogEventBegin(ev_assemble, 0, 0, 0, 0));
+  PetscCall(assemble());
+  PetscCall(PetscLogEventEnd(ev_assemble, 0, 0, 0, 0));
+  const double t2 = MPI_Wtime();
+  FCResult res;
+  PetscCall(PetscLogEventBegin(ev_solve, 0, 0, 0, 0));
+  PetscCall(solve(&res));
+  PetscCall(PetscLogEventEnd(ev_solve, 0, 0, 0, 0));
+  const double t3 = MPI_Wtime();
+  PetscCall(PetscLogEventBegin(ev_update, 0, 0, 0, 0));
+  PetscCall(update());
+  PetscCall(PetscLogEventEnd(ev_update, 0, 0, 0, 0));
+  const double t4 = MPI_Wtime();
+  PetscCall(PetscLogEventBegin(ev_measure, 0, 0, 0, 0));
+  PetscCall(measure(res, rec));
+  PetscCall(PetscLogEventEnd(ev_measure, 0, 0, 0, 0));
+  rec->seconds_detect = t1 - t0;
+  rec->seconds_assemble = t2 - t1;
+  rec->seconds_solve = t3 - t2;
+  rec->seconds_update = t4 - t3;
+  rec->seconds_total = t4 - t0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace delassus

@@ -1,0 +1,243 @@
+#include "run/run.hpp"
+
+#include "app/program.hpp"
+
+#include "cases/case.hpp"
+#include "io/checkpoint.hpp"
+#include "io/fc_dump.hpp"
+#include "io/output.hpp"
+#include "engine/step.hpp"
+
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+namespace delassus {
+
+namespace {
+
+struct RunControl {
+  PetscInt steps = -1, min_steps = 10;
+  PetscReal t_end = -1, rest_velocity = 1e-4, rest_fraction = 0.95, progress_seconds = 5;
+  PetscBool until_rest = PETSC_FALSE;
+};
+
+PetscErrorCode RunControlFromOptions(RunControl *rc, bool case_ends_run) {
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, "run_", "Run control", "Run");
+  PetscCall(PetscOptionsInt("-steps", "Number of steps (-1: not a limit)", "Run", rc->steps, &rc->steps, nullptr));
+  PetscCall(PetscOptionsReal("-t_end", "End time (s) (-1: not a limit)", "Run", rc->t_end, &rc->t_end, nullptr));
+  PetscCall(PetscOptionsBool("-until_rest", "Stop once at rest (piston and -run_rest_fraction of the grains slower than -run_rest_velocity)",
+                             "Run", rc->until_rest, &rc->until_rest, nullptr));
+  PetscCall(PetscOptionsReal("-rest_velocity", "Speed below which the packing counts as at rest (m/s)", "Run",
+                             rc->rest_velocity, &rc->rest_velocity, nullptr));
+  PetscCall(PetscOptionsReal("-rest_fraction", "Fraction of grains that must be at rest (rattlers in a cage never stop "
+                             "without gravity)", "Run", rc->rest_fraction, &rc->rest_fraction, nullptr));
+  PetscCall(PetscOptionsInt("-min_steps", "Steps before the rest criterion applies", "Run", rc->min_steps,
+                            &rc->min_steps, nullptr));
+  PetscCall(PetscOptionsReal("-progress_seconds", "Wall seconds between progress lines (0: none)", "Run",
+                             rc->progress_seconds, &rc->progress_seconds, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(case_ends_run || rc->steps >= 0 || rc->t_end > 0 || rc->until_rest, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
+             "the run has no end: give -run_steps, -run_t_end or -run_until_rest");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+bool AtRest(const World &w, double vmax, double fraction) {
+  PetscInt mobile = 0, slow = 0;
+  for (PetscInt b = 0; b < w.s.size(); b++)
+    if (w.s.kind[b] == BodyKind::mobile) {
+      mobile++;
+      slow += w.s.v.col(b).norm() <= vmax;
+    }
+  return slow >= fraction * mobile && (!w.piston.active || std::fabs(w.piston.vz) <= vmax);
+}
+
+// -checkpoint_every k (steps; 0: only at the end), -checkpoint_dir (default <output dir>/checkpoint;
+// giving it or k > 0 turns checkpointing on), -checkpoint_restart [dir] (continue from the newest
+// valid slot of dir, default -checkpoint_dir), -checkpoint_kill_at_step s (tests: the process
+// kills itself with SIGKILL after step s, before that step's checkpoint, like a crash).
+struct CheckpointControl {
+  PetscInt every = 0, kill_at_step = -1;
+  bool enabled = false, restart = false;
+  std::string dir, restart_dir;
+  uint64_t sequence = 0;
+  PetscInt step0 = 0; // first step of the run as started (kept across restarts)
+};
+
+PetscErrorCode CheckpointControlFromOptions(const std::string &output_dir, CheckpointControl *cc) {
+  char dir[PETSC_MAX_PATH_LEN] = "", rdir[PETSC_MAX_PATH_LEN] = "";
+  PetscBool fdir, frestart;
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, "checkpoint_", "Checkpoint and restart", "Run");
+  PetscCall(PetscOptionsInt("-every", "Steps between checkpoints (0: only at the end of the run)", "Run", cc->every,
+                            &cc->every, nullptr));
+  PetscCall(PetscOptionsString("-dir", "Directory of the two checkpoint slots", "Run", dir, dir, sizeof(dir), &fdir));
+  PetscCall(PetscOptionsString("-restart", "Restart from the newest valid slot of this directory (default: "
+                               "-checkpoint_dir)", "Run", rdir, rdir, sizeof(rdir), &frestart));
+  PetscCall(PetscOptionsInt("-kill_at_step", "Testing: SIGKILL this process after this step", "Run", cc->kill_at_step,
+                            &cc->kill_at_step, nullptr));
+  PetscOptionsEnd();
+  PetscCheck(cc->every >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-checkpoint_every must be >= 0");
+  cc->enabled = fdir || cc->every > 0;
+  cc->dir = fdir ? dir : output_dir + "/checkpoint";
+  cc->restart = frestart;
+  const std::string r = rdir;
+  cc->restart_dir = (r.empty() || r == "1" || r == "true" || r == "yes") ? cc->dir : r;
+  // The restart request is not part of the run's description: keep it out of /options so a
+  // restarted run's file equals the uninterrupted one's.
+  if (frestart) PetscCall(PetscOptionsClearValue(nullptr, "-checkpoint_restart"));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Payload sections, each tagged so a mismatch names what is wrong.
+constexpr uint32_t kTagWorld = 0x444c5257, kTagRun = 0x204e5552, kTagOutput = 0x2054554f, kTagCase = 0x45534143;
+
+PetscErrorCode ExpectTag(ByteReader *in, uint32_t tag, const char *what) {
+  uint32_t t;
+  PetscFunctionBeginUser;
+  PetscCall(in->get(&t));
+  PetscCheck(t == tag, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED, "checkpoint: expected the %s section", what);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CheckpointSave(CheckpointControl *cc, const World &w, Output *out, const Case &cs) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscLogEventBegin(Stepper::ev_output, 0, 0, 0, 0));
+  ByteWriter o;
+  o.put(kTagWorld);
+  WorldSave(w, &o);
+  o.put(kTagRun);
+  o.put<int64_t>(cc->step0);
+  o.put(kTagOutput);
+  PetscCall(out->saveState(&o));
+  std::vector<char> cbytes;
+  PetscCall(cs.saveState(&cbytes));
+  o.put(kTagCase);
+  o.putVector(cbytes);
+  PetscCall(CheckpointWrite(cc->dir, cc->sequence++, w.step, w.t, o.bytes()));
+  PetscCall(PetscLogEventEnd(Stepper::ev_output, 0, 0, 0, 0));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode CheckpointLoad(CheckpointControl *cc, World *w, Output *out, Case *cs) {
+  std::vector<char> payload, cbytes;
+  PetscInt step;
+  int64_t step0;
+  PetscFunctionBeginUser;
+  PetscCall(CheckpointReadNewest(cc->restart_dir, &payload, &cc->sequence, &step));
+  cc->sequence++;
+  ByteReader in(payload, "checkpoint " + cc->restart_dir);
+  PetscCall(ExpectTag(&in, kTagWorld, "world"));
+  PetscCall(WorldLoad(w, &in));
+  PetscCall(ExpectTag(&in, kTagRun, "run"));
+  PetscCall(in.get(&step0));
+  cc->step0 = (PetscInt)step0;
+  PetscCall(ExpectTag(&in, kTagOutput, "output"));
+  PetscCall(out->loadState(&in));
+  PetscCall(ExpectTag(&in, kTagCase, "case"));
+  PetscCall(in.getVector(&cbytes));
+  PetscCall(cs->loadState(w, cbytes));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: restarted from %s at step %" PetscInt_FMT " (t = %g s)\n",
+                        cc->restart_dir.c_str(), step, w->t));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace
+
+PetscErrorCode RunMain() {
+  char type[64] = "spheres";
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case_type", type, sizeof(type), nullptr));
+  std::unique_ptr<Case> cs;
+  PetscCall(CaseCreate(type, &cs));
+  char cname[256];
+  PetscCall(PetscStrncpy(cname, type, sizeof(cname)));
+  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case_name", cname, sizeof(cname), nullptr));
+
+  World w;
+  PetscCall(WorldSetFromOptions(&w));
+  PetscCall(cs->build(&w));
+  w.numberDofs();
+  PetscCall(WorldValidate(w));
+
+  Stepper st(&w);
+  PetscCall(st.setUp());
+  FCDump dump; // -fc_dump_steps / -fc_dump_every: FCLIB files of chosen steps
+  PetscCall(dump.setFromOptions());
+  st.addObserver(&dump);
+  Output out;
+  PetscCall(out.setFromOptions(cname));
+  RunControl rc;
+  PetscCall(RunControlFromOptions(&rc, cs->endsRun()));
+  CheckpointControl cc;
+  PetscCall(CheckpointControlFromOptions(out.dir(), &cc));
+  PetscCall(CheckOptionsUsed());
+
+  cc.step0 = w.step;
+  if (cc.restart) {
+    PetscCall(CheckpointLoad(&cc, &w, &out, cs.get()));
+  } else {
+    PetscCall(out.open());
+    PetscCall(out.snapshot(w, 0, true));
+  }
+  // A first checkpoint, so that a run killed before its first -checkpoint_every can restart
+  // too (and a branch restarted from another directory is restartable from its own).
+  if (cc.enabled && (!cc.restart || cc.restart_dir != cc.dir)) PetscCall(CheckpointSave(&cc, w, &out, *cs));
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: case %s, %" PetscInt_FMT " spheres, %zu planes%s, dt %g s, solver %s -> %s\n",
+                        cname, w.s.size(), w.planes.size(), w.piston.active ? ", piston" : "", w.par.dt,
+                        st.solver().type().c_str(), out.path().c_str()));
+  const double wall0 = MPI_Wtime();
+  double last_progress = wall0;
+  const PetscInt step0 = cc.step0, wall_step0 = w.step;
+  StepRecord rec;
+  const PetscReal fc_atol = st.solver().atol();
+  for (;;) {
+    if (rc.steps >= 0 && w.step - step0 >= rc.steps) break;
+    if (rc.t_end > 0 && w.t >= rc.t_end - 0.5 * w.par.dt) break;
+    bool stop = false;
+    PetscCall(cs->beforeStep(&w, &stop));
+    if (stop) break;
+    const PetscReal case_atol = cs->solverAtol(), atol = case_atol > 0 ? case_atol : fc_atol;
+    if (atol != st.solver().atol()) st.solver().setAtol(atol);
+    PetscCall(st.step(&rec));
+    PetscCall(PetscLogEventBegin(Stepper::ev_measure, 0, 0, 0, 0));
+    PetscCall(cs->afterStep(w, st, &rec, &out));
+    PetscCall(out.record(rec));
+    PetscCall(PetscLogEventEnd(Stepper::ev_measure, 0, 0, 0, 0));
+    PetscCall(out.snapshot(w, rec.lambda));
+    if (w.step == cc.kill_at_step) raise(SIGKILL);
+    if (cc.enabled && cc.every > 0 && w.step % cc.every == 0) PetscCall(CheckpointSave(&cc, w, &out, *cs));
+    const double now = MPI_Wtime();
+    const bool rest = rc.until_rest && w.step - step0 >= rc.min_steps && AtRest(w, rc.rest_velocity, rc.rest_fraction);
+    if (rc.progress_seconds > 0 && now - last_progress >= rc.progress_seconds) {
+      last_progress = now;
+      const double rate = (w.step - wall_step0) / (now - wall0);
+      double left = -1;
+      if (rc.steps >= 0) left = (rc.steps - (w.step - step0)) / rate;
+      else if (rc.t_end > 0) left = (rc.t_end - w.t) / w.par.dt / rate;
+      const std::string stage = cs->status().empty() ? "" : " [" + cs->status() + "]";
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                            "step %7" PetscInt_FMT "%s t %.5f s lambda %.3f contacts %6" PetscInt_FMT
+                            " fc it %4" PetscInt_FMT " res %.2e | %.1f steps/s%s%s\n",
+                            w.step, stage.c_str(), w.t, rec.lambda, rec.n_contacts, rec.fc_iterations, rec.fc_residual, rate,
+                            left >= 0 ? ", left " : "", left >= 0 ? (std::to_string((long)left) + " s").c_str() : ""));
+    }
+    if (rest) {
+      PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: at rest after %" PetscInt_FMT " steps (t = %g s)\n",
+                            w.step - step0, w.t));
+      break;
+    }
+  }
+  PetscCall(out.snapshot(w, rec.lambda, true));
+  if (cc.enabled) PetscCall(CheckpointSave(&cc, w, &out, *cs));
+  PetscCall(cs->finish(w, &out));
+  PetscCall(out.close());
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: %" PetscInt_FMT " steps in %.2f s; wrote %s\n", w.step - wall_step0,
+                        MPI_Wtime() - wall0, out.path().c_str()));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace delassus
