@@ -186,36 +186,33 @@ PetscErrorCode Stepper::measure(const FCResult &res, StepRecord *rec) const {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+namespace {
+// Runs one stage inside its log event; *seconds gets its wall time.
+template <class F>
+PetscErrorCode Stage(PetscLogEvent ev, double *seconds, F &&f) {
+  PetscFunctionBeginUser;
+  const double t0 = MPI_Wtime();
+  PetscCall(PetscLogEventBegin(ev, 0, 0, 0, 0));
+  PetscCall(f());
+  PetscCall(PetscLogEventEnd(ev, 0, 0, 0, 0));
+  *seconds = MPI_Wtime() - t0;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+} // namespace
+
 // The seven stages of DESIGN.md section 1, each timed and logged.
 PetscErrorCode Stepper::step(StepRecord *rec) {
   PetscFunctionBeginUser;
   const double t0 = MPI_Wtime();
-  freeVelocities();
-  PetscCall(PetscLogEventBegin(ev_detect, 0, 0, 0, 0));
-  PetscCall(DetectContacts(w_, &detect_));
-  PetscCall(PetscLogEventEnd(ev_detect, 0, 0, 0, 0));
-  const double t1 = MPI_Wtime();
-  PetscCall(PetscLogEventBegin(ev_assemble, 0, 0, 0, 0));
-  PetscCall(assemble());
-  PetscCall(PetscLogEventEnd(ev_assemble, 0, 0, 0, 0));
-  const double t2 = MPI_Wtime();
   FCResult res;
-  PetscCall(PetscLogEventBegin(ev_solve, 0, 0, 0, 0));
-  PetscCall(solve(&res));
-  PetscCall(PetscLogEventEnd(ev_solve, 0, 0, 0, 0));
-  const double t3 = MPI_Wtime();
-  PetscCall(PetscLogEventBegin(ev_update, 0, 0, 0, 0));
-  PetscCall(update());
-  PetscCall(PetscLogEventEnd(ev_update, 0, 0, 0, 0));
-  const double t4 = MPI_Wtime();
-  PetscCall(PetscLogEventBegin(ev_measure, 0, 0, 0, 0));
-  PetscCall(measure(res, rec));
-  PetscCall(PetscLogEventEnd(ev_measure, 0, 0, 0, 0));
-  rec->seconds_detect = t1 - t0;
-  rec->seconds_assemble = t2 - t1;
-  rec->seconds_solve = t3 - t2;
-  rec->seconds_update = t4 - t3;
-  rec->seconds_total = t4 - t0;
+  double seconds_measure;
+  freeVelocities();
+  PetscCall(Stage(ev_detect, &rec->seconds_detect, [&] { return DetectContacts(w_, &detect_); }));
+  PetscCall(Stage(ev_assemble, &rec->seconds_assemble, [&] { return assemble(); }));
+  PetscCall(Stage(ev_solve, &rec->seconds_solve, [&] { return solve(&res); }));
+  PetscCall(Stage(ev_update, &rec->seconds_update, [&] { return update(); }));
+  rec->seconds_total = MPI_Wtime() - t0;
+  PetscCall(Stage(ev_measure, &seconds_measure, [&] { return measure(res, rec); }));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
