@@ -145,6 +145,19 @@ PetscErrorCode CheckpointLoad(CheckpointControl *cc, World *w, Output *out, Case
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// The particles are not decomposed yet (issue 13): N ranks would run N copies of the run,
+// racing for its files.
+PetscErrorCode RequireOneRank() {
+  PetscMPIInt size;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  PetscCheck(size == 1, PETSC_COMM_WORLD, PETSC_ERR_SUP,
+             "a simulation runs on one rank (its particles are not decomposed over ranks yet), not on the %d "
+             "ranks it was started on: run it without mpiexec (delassus-fc solves FCLIB problems on many ranks)",
+             size);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 } // namespace
 
 PetscErrorCode RunMain() {
@@ -175,6 +188,7 @@ PetscErrorCode RunMain() {
   CheckpointControl cc;
   PetscCall(CheckpointControlFromOptions(out.dir(), &cc));
   PetscCall(CheckOptionsUsed());
+  PetscCall(RequireOneRank());
 
   cc.step0 = w.step;
   if (cc.restart) {

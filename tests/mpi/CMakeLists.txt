@@ -1,0 +1,10 @@
+# The program under mpiexec: an error on one rank or on all ends the job promptly with one line.
+add_executable(fail_fast fail_fast.cpp)
+target_link_libraries(fail_fast PRIVATE delassus_app)
+foreach(n 2 3)
+  delassus_test(NAME mpi.fail_fast.n${n}
+                COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fail_fast.py --ranks ${n}
+                        --mpiexec ${MPIEXEC_EXECUTABLE} --fail-fast $<TARGET_FILE:fail_fast>
+                        --delassus $<TARGET_FILE:delassus> --out ${CMAKE_CURRENT_BINARY_DIR}/fail_fast_n${n}
+                LABELS mpi PROCESSORS 2 TIMEOUT 240)
+endforeach()
