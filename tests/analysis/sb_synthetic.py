@@ -1,5 +1,5 @@
 """Synthetic split-bottom run files with known fields, written in the format of
-tools/lib/delassus_tools/sb_fields.py, built here independently of the analysis code.
+tools/lib/delassus_tools/sb/fields.py, built here independently of the analysis code.
 
 Fields (lengths in R_max, the file in SI):
   v_y = v_shear erf((x - x_c) / (sqrt(2) W(z))) + noise, W(z) = W_top sqrt(1 - (1 - z/H)^2)

@@ -15,9 +15,10 @@ import unittest
 import h5py
 import numpy as np
 
+import harness
+import sb_synthetic
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
-import sb_synthetic  # noqa: E402
 
 SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.normpath(os.path.join(HERE, "..", "..")))
 TOOL = os.path.join(SRC, "tools", "sb-analyze")
@@ -353,4 +354,4 @@ class Errors(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    unittest.main(verbosity=2)
+    harness.main()

@@ -12,14 +12,13 @@ import subprocess
 import h5py
 import numpy as np
 
-from delassus_tools import fc_checks, fc_fclib, fc_run
+from delassus_tools import fc
+import harness
+from harness import check
 
 KEYS = {"file", "type", "contacts", "iterations", "residual", "residual_siconos", "reason", "converged", "seconds"}
-check = fc_checks.Checks()
-
-
 def run(exe, args):
-    env = dict(os.environ, **fc_run.MPI_ENV, OMPI_MCA_ess_singleton_isolated="1")
+    env = dict(os.environ, **fc.run.MPI_ENV, OMPI_MCA_ess_singleton_isolated="1")
     return subprocess.run([exe] + args, capture_output=True, text=True, env=env, timeout=120)
 
 
@@ -39,12 +38,15 @@ def copy_problem(src, dst, edit):
         edit(f)
 
 
-def main():
+def options():
     ap = argparse.ArgumentParser()
     ap.add_argument("--delassus-fc", required=True)
     ap.add_argument("--fclib-dir", required=True)
     ap.add_argument("--out", required=True)
-    a = ap.parse_args()
+    return ap
+
+
+def command_line(a):
     exe, d, out = a.delassus_fc, a.fclib_dir, a.out
     shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
@@ -56,25 +58,25 @@ def main():
                       ("comma", ["-fc_file", ",".join(P)])):
         p = run(exe, args + ["-fc_json", "-fc_rtol", "1e-8", "-fc_residual", "siconos", "-fc_monitor"])
         lines = p.stdout.strip().splitlines()
-        js = fc_run.parse_json_lines("\n".join(lines[-3:]))
+        js = fc.run.parse_json_lines("\n".join(lines[-3:]))
         check(p.returncode == 0 and len(js) == 3 and [j["file"] for j in js] == P,
               f"-fc_file {how}: 3 solves, JSON as the last 3 lines in order")
         check(all(KEYS <= set(j) for j in js), f"-fc_file {how}: JSON has {sorted(KEYS)}")
-        check(len(fc_run.parse_json_lines(p.stdout)) == 3, f"-fc_file {how}: no other JSON lines")
+        check(len(fc.run.parse_json_lines(p.stdout)) == 3, f"-fc_file {how}: no other JSON lines")
     check(all(j["converged"] and j["residual_siconos"] <= 1e-8 for j in js), "the three converge at 1e-8")
-    check([j["contacts"] for j in js] == [fc_fclib.read_problem(f).contacts for f in P], "contacts as in the files")
+    check([j["contacts"] for j in js] == [fc.fclib.read_problem(f).contacts for f in P], "contacts as in the files")
 
     # -fc_write_solution with {name}, -fc_history_file with {name}; history consistent with JSON.
     p = run(exe, ["-fc_file", ",".join(P[:2]), "-fc_json", "-fc_rtol", "1e-9", "-fc_residual", "siconos",
                   "-fc_write_solution", os.path.join(out, "{name}.sol.hdf5"),
                   "-fc_history_file", os.path.join(out, "{name}.csv")])
-    js = fc_run.parse_json_lines(p.stdout)
+    js = fc.run.parse_json_lines(p.stdout)
     for f, j in zip(P[:2], js):
         n = os.path.splitext(os.path.basename(f))[0]
         sol = os.path.join(out, n + ".sol.hdf5")
         check(os.path.exists(sol), f"{n}: solution written via {{name}}")
-        r, u = fc_fclib.read_solution(sol)
-        s, _, _, _ = fc_fclib.residuals(fc_fclib.read_problem(f), r)
+        r, u = fc.fclib.read_solution(sol)
+        s, _, _, _ = fc.fclib.residuals(fc.fclib.read_problem(f), r)
         check(abs(s - j["residual_siconos"]) <= 1e-6 * s + 1e-16, f"{n}: recomputed residual {s:.3e} = JSON's")
         with open(os.path.join(out, n + ".csv")) as fh:
             rows = list(csv.DictReader(fh))
@@ -89,9 +91,9 @@ def main():
     # -fc_evaluate_only on a written solution: residual of that r, no iterations.
     sol = os.path.join(out, "Rover9770.sol.hdf5")
     p = run(exe, ["-fc_file", sol, "-fc_guess", "solution", "-fc_evaluate_only", "-fc_json"])
-    j = fc_run.parse_json_lines(p.stdout)[-1]
-    r, _ = fc_fclib.read_solution(sol)
-    s, _, _, _ = fc_fclib.residuals(fc_fclib.read_problem(sol), r)
+    j = fc.run.parse_json_lines(p.stdout)[-1]
+    r, _ = fc.fclib.read_solution(sol)
+    s, _, _, _ = fc.fclib.residuals(fc.fclib.read_problem(sol), r)
     check(p.returncode == 0 and j["iterations"] == 0 and abs(j["residual_siconos"] - s) <= 1e-6 * s + 1e-16,
           f"-fc_evaluate_only: residual {j['residual_siconos']:.3e} of the stored r (numpy {s:.3e})")
 
@@ -132,8 +134,12 @@ def main():
     expect_error(exe, ["-fc_file", ",".join(P[:2]), "-fc_write_solution", os.path.join(out, "one.hdf5")],
                  "one path per -fc_file", "one -fc_write_solution path for two files")
     expect_error(exe, ["-fc_file", P[0], "-fc_type", "nosuch"], "unknown frictional-contact solver type", "unknown type")
-    check.finish()
+
+
+class DelassusFcCommandLine(harness.TestCase):
+    def test_command_line(self):
+        command_line(self.args)
 
 
 if __name__ == "__main__":
-    main()
+    harness.main(options())

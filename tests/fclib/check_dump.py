@@ -18,31 +18,30 @@ import argparse
 import os
 import shutil
 import subprocess
-import sys
 
 import h5py
 import numpy as np
 
-from delassus_tools import fc_fclib, fc_run
+from delassus_tools import fc
+import harness
+from harness import fail
 
 RTOL = 1e-8
 STEP = 15
 
 
-def fail(msg):
-    print(f"FAIL: {msg}")
-    sys.exit(1)
-
-
-def main():
+def options():
     ap = argparse.ArgumentParser()
     ap.add_argument("--delassus", required=True)
     ap.add_argument("--delassus-fc", required=True)
     ap.add_argument("--case", required=True)
     ap.add_argument("--out", required=True)
-    args = ap.parse_args()
+    return ap
+
+
+def dump_and_resolve(args):
     shutil.rmtree(args.out, ignore_errors=True)
-    env = dict(os.environ, **fc_run.MPI_ENV)
+    env = dict(os.environ, **fc.run.MPI_ENV)
     p = subprocess.run([args.delassus, "-options_file_yaml", args.case, "-output_dir", args.out],
                        capture_output=True, text=True, env=env, timeout=200)
     print(p.stdout[-2000:])
@@ -58,7 +57,7 @@ def main():
         n = int(name[5:-5])
         k = int(np.nonzero(ts["step"] == n)[0][0])
         path = os.path.join(args.out, name)
-        prob = fc_fclib.read_problem(path)
+        prob = fc.fclib.read_problem(path)
         if prob.contacts != ts["n_contacts"][k]:
             fail(f"{name}: {prob.contacts} contacts, the timeseries says {ts['n_contacts'][k]}")
         D = prob.dense()
@@ -67,8 +66,8 @@ def main():
         ev = np.linalg.eigvalsh((D + D.T) / 2)
         if ev[0] < -1e-12 * ev[-1]:
             fail(f"{name}: W is not positive semi-definite (eigenvalue {ev[0]:.3e}, max {ev[-1]:.3e})")
-        r, u = fc_fclib.read_solution(path)
-        siconos, _, _, u_re = fc_fclib.residuals(prob, r)
+        r, u = fc.fclib.read_solution(path)
+        siconos, _, _, u_re = fc.fclib.residuals(prob, r)
         print(f"{name}: {prob.contacts} contacts, stored residual {siconos:.3e} (timeseries {ts['fc_residual'][k]:.3e})")
         if abs(siconos - ts["fc_residual"][k]) > 1e-6 * siconos or siconos > RTOL:
             fail(f"{name}: stored solution's residual {siconos:.6e}, timeseries {ts['fc_residual'][k]:.6e}, rtol {RTOL}")
@@ -76,28 +75,28 @@ def main():
             fail(f"{name}: stored u is not W r + q")
 
     path = os.path.join(args.out, f"step_{STEP}.hdf5")
-    prob = fc_fclib.read_problem(path)
-    r_stored, u_stored = fc_fclib.read_solution(path)
+    prob = fc.fclib.read_problem(path)
+    r_stored, u_stored = fc.fclib.read_solution(path)
     k = int(np.nonzero(ts["step"] == STEP)[0][0])
     common = ["-fc_type", "nsgs", "-fc_rtol", str(RTOL), "-fc_residual", "siconos", "-fc_max_it", "20000"]
 
     sol = os.path.join(args.out, "resolved_guess.hdf5")
-    res, out, err, rc = fc_run.run(args.delassus_fc, [path], common + ["-fc_guess", "guess", "-fc_write_solution", sol],
+    res, out, err, rc = fc.run.run(args.delassus_fc, [path], common + ["-fc_guess", "guess", "-fc_write_solution", sol],
                                    check=False)
     if rc:
         fail(f"delassus-fc from the guess failed:\n{err}")
-    r, _ = fc_fclib.read_solution(sol)
+    r, _ = fc.fclib.read_solution(sol)
     print(f"from the guess: {res[0]['iterations']} iterations (simulation {ts['fc_iterations'][k]}), "
           f"|r - r_stored| / |r_stored| = {np.linalg.norm(r - r_stored) / np.linalg.norm(r_stored):.3e}")
     if res[0]["iterations"] != ts["fc_iterations"][k] or np.linalg.norm(r - r_stored) > 1e-13 * np.linalg.norm(r_stored):
         fail("the re-solve from the stored guess does not repeat the simulation's solve")
 
     sol = os.path.join(args.out, "resolved_zero.hdf5")
-    res, out, err, rc = fc_run.run(args.delassus_fc, [path], common + ["-fc_write_solution", sol], check=False)
+    res, out, err, rc = fc.run.run(args.delassus_fc, [path], common + ["-fc_write_solution", sol], check=False)
     if rc:
         fail(f"delassus-fc from r = 0 failed:\n{err}")
-    r, _ = fc_fclib.read_solution(sol)
-    siconos, _, _, u = fc_fclib.residuals(prob, r)
+    r, _ = fc.fclib.read_solution(sol)
+    siconos, _, _, u = fc.fclib.residuals(prob, r)
     dr = np.linalg.norm(r - r_stored) / np.linalg.norm(r_stored)
     du = np.linalg.norm(u - u_stored) / np.linalg.norm(u_stored)
     print(f"from r = 0: {res[0]['iterations']} iterations, recomputed residual {siconos:.3e}, "
@@ -109,5 +108,10 @@ def main():
     print("OK")
 
 
+class DumpAndResolve(harness.TestCase):
+    def test_dump_and_resolve(self):
+        dump_and_resolve(self.args)
+
+
 if __name__ == "__main__":
-    main()
+    harness.main(options())

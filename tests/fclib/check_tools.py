@@ -8,14 +8,13 @@ import csv
 import os
 import shutil
 import subprocess
-import sys
 
 import numpy as np
 
-from delassus_tools import fc_checks, fc_run, fc_study
-
-check = fc_checks.Checks()
-
+from delassus_tools import fc
+import harness
+from harness import check
+from matrix_table import read_table
 
 def png_ok(path):
     import matplotlib
@@ -38,27 +37,30 @@ def markdown_rows(text, section):
     return rows[0], rows[2:]
 
 
-def main():
+def options():
     ap = argparse.ArgumentParser()
     ap.add_argument("--delassus-fc", required=True)
     ap.add_argument("--fclib-dir", required=True)
     ap.add_argument("--tools", required=True)
     ap.add_argument("--out", required=True)
-    a = ap.parse_args()
+    return ap
+
+
+def study_tools(a):
     shutil.rmtree(a.out, ignore_errors=True)
     os.makedirs(a.out)
     names = ["Rover1039", "NESpheres_10_1", "OneObject-i1028-138"]
     files = [os.path.join(a.fclib_dir, n + ".hdf5") for n in names]
     readme = os.path.join(a.fclib_dir, "README.md")
-    env = dict(os.environ, **fc_run.MPI_ENV)
+    env = dict(os.environ, **fc.run.MPI_ENV)
 
     # Dolan-More profile by hand: A solves p1 best, p2 in 2x, not p3; B: 2x, best, the only one on p3.
-    taus, rho = fc_study.performance_profile({"A": [1, 2, None], "B": [2, 1, 4]})
+    taus, rho = fc.study.performance_profile({"A": [1, 2, None], "B": [2, 1, 4]})
     at = lambda s, t: rho[s][np.searchsorted(taus, t, side="right") - 1]
     check(abs(at("A", 1) - 1 / 3) < 1e-12 and abs(at("A", 2) - 2 / 3) < 1e-12 and abs(at("A", 100) - 2 / 3) < 1e-12,
           "profile of A: 1/3 at tau 1, 2/3 from tau 2 on")
     check(abs(at("B", 1) - 2 / 3) < 1e-12 and abs(at("B", 2) - 1) < 1e-12, "profile of B: 2/3 at tau 1, 1 at tau 2")
-    ref, cols = fc_study.read_siconos_reference(readme)
+    ref, cols = fc.study.read_siconos_reference(readme)
     check(ref["KaplasTower-i1061-4"]["NSGS"] == 1056 and ref["BoxesStack1-i100000-32"]["NSGS"] is None
           and cols[:2] == ["NSGS", "NSN_AC"] and len(ref) == 20, "Siconos reference read from the README")
 
@@ -69,7 +71,7 @@ def main():
                         "--matrix-rows", prefix + "-rows.csv"], capture_output=True, text=True, env=env, timeout=200)
     print(p.stdout[-1000:], p.stderr[-2000:])
     check(p.returncode == 0, "fc-compare runs")
-    direct, _, _, _ = fc_run.run(a.delassus_fc, files, ["-fc_rtol", "1e-8", "-fc_residual", "siconos",
+    direct, _, _, _ = fc.run.run(a.delassus_fc, files, ["-fc_rtol", "1e-8", "-fc_residual", "siconos",
                                                         "-fc_max_it", "10000"])
     it_direct = {os.path.splitext(os.path.basename(j["file"]))[0]: j["iterations"] for j in direct}
     with open(prefix + ".md") as f:
@@ -91,9 +93,7 @@ def main():
     check(all(int(c["iterations"]) == it_direct[c["problem"]] for c in crows if c["solver"] == "nsgs"),
           "CSV iterations = delassus-fc's")
     check(png_ok(prefix + "-profile.png") and png_ok(prefix + "-profile-iterations.png"), "profile PNGs drawn")
-    sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "solvers"))
-    import check_solution
-    mrows = check_solution.read_table(prefix + "-rows.csv")
+    mrows = read_table(prefix + "-rows.csv")
     check(len(mrows) == 6 and {r["expect"] for r in mrows} == {"converges"}
           and {r["options"] for r in mrows} == {"", "-fc_nsgs_order reverse"}, "matrix rows parse as expected.csv rows")
 
@@ -104,18 +104,22 @@ def main():
                              "--delassus-fc", a.delassus_fc, "--rtol", "1e-9"], capture_output=True, text=True,
                        env=env, timeout=200)
     check(p.returncode == 0 and png_ok(hist + "-run.png"), "fc-history from runs")
-    res, out, _, _ = fc_run.run(a.delassus_fc, [files[2]], ["-fc_rtol", "1e-9", "-fc_monitor", "-fc_history_file",
+    res, out, _, _ = fc.run.run(a.delassus_fc, [files[2]], ["-fc_rtol", "1e-9", "-fc_monitor", "-fc_history_file",
                                                             hist + ".csv"])
     log = hist + ".log"
     with open(log, "w") as f:
         f.write(out)
-    mon = fc_run.parse_monitor(out)
+    mon = fc.run.parse_monitor(out)
     check(len(mon) == 1 and mon[0][-1][0] == res[0]["iterations"], "monitor lines parsed to the last iteration")
     p = subprocess.run(fh + ["--history", hist + ".csv", "--monitor", log, "--label", "csv", "--label", "log",
                              "--out", hist + "-files.png"], capture_output=True, text=True, env=env, timeout=100)
     check(p.returncode == 0 and png_ok(hist + "-files.png"), "fc-history from a history CSV and a monitor log")
-    check.finish()
+
+
+class StudyTools(harness.TestCase):
+    def test_fc_compare_and_fc_history(self):
+        study_tools(self.args)
 
 
 if __name__ == "__main__":
-    main()
+    harness.main(options())

@@ -5,9 +5,11 @@
     solvers, app       <-  fctool  <-  apps/delassus-fc
 
 Fails naming each include that points sideways or up (e.g. the engine including io/)."""
+import argparse
 import pathlib
 import re
-import sys
+
+import harness
 
 # layer -> the layers it may include (itself included)
 ALLOWED = {
@@ -35,8 +37,7 @@ def layer_of_include(inc):
     return head if head in ALLOWED else None
 
 
-def main():
-    root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).parents[2])
+def wrong_includes(root):
     bad, seen = [], 0
     for path in sorted(list(root.glob("solvers/**/*.[ch]pp")) + list(root.glob("src/**/*.[ch]pp"))):
         layer = layer_of_file(path, root)
@@ -58,8 +59,19 @@ def main():
     for b in bad:
         print(b)
     print(f"{seen} includes checked, {len(bad)} pointing the wrong way")
-    return 1 if bad else 0
+    return bad
+
+
+class Layers(harness.TestCase):
+    def test_includes_point_down(self):
+        self.assertEqual(wrong_includes(pathlib.Path(self.args.root)), [])
+
+
+def options():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("root", nargs="?", default=str(pathlib.Path(__file__).parents[2]), help="source tree")
+    return ap
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    harness.main(options())

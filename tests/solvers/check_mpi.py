@@ -10,20 +10,18 @@
 """
 import argparse
 import os
-import sys
 
 import numpy as np
 
-from delassus_tools import fc_checks, fc_fclib, fc_run
-
-check = fc_checks.Checks()
-
+from delassus_tools import fc
+import harness
+from harness import check
 
 def run(a, files, opts, ranks):
-    res, out, err, rc = fc_run.run(a.delassus_fc, files, opts, ranks=ranks, mpiexec=a.mpiexec, check=False)
+    res, out, err, rc = fc.run.run(a.delassus_fc, files, opts, ranks=ranks, mpiexec=a.mpiexec, check=False)
     if rc != 0 or len(res) != len(files):
         print(out[-2000:], err[-3000:])
-        sys.exit(f"FAIL: delassus-fc on {ranks} rank(s) exited with {rc}")
+        harness.fail(f"delassus-fc on {ranks} rank(s) exited with {rc}")
     return res
 
 
@@ -34,9 +32,9 @@ def load(a):
     ev = ["-fc_guess", "solution", "-fc_evaluate_only", "-fc_residual", "siconos"]
     one, two = run(a, sols, ev, 1), run(a, sols, ev, 2)
     for f, s, j1, j2 in zip(a.files, sols, one, two):
-        prob = fc_fclib.read_problem(f)
-        r, _ = fc_fclib.read_solution(s)
-        sic, _, e, _ = fc_fclib.residuals(prob, r)
+        prob = fc.fclib.read_problem(f)
+        r, _ = fc.fclib.read_solution(s)
+        sic, _, e, _ = fc.fclib.residuals(prob, r)
         n = prob.name
         check(j2["ranks"] == 2 and j1["ranks"] == 1, f"{n}: ran on 1 and 2 ranks")
         check(abs(j1["residual_siconos"] - j2["residual_siconos"]) <= 1e-12 * sic
@@ -56,8 +54,8 @@ def invariant(a):
     for k, f in enumerate(a.files):
         n = os.path.splitext(os.path.basename(f))[0]
         j1, j2 = out[1][0][k], out[2][0][k]
-        r1, _ = fc_fclib.read_solution(out[1][1][k])
-        r2, _ = fc_fclib.read_solution(out[2][1][k])
+        r1, _ = fc.fclib.read_solution(out[1][1][k])
+        r2, _ = fc.fclib.read_solution(out[2][1][k])
         dr = np.linalg.norm(r1 - r2) / max(np.linalg.norm(r1), 1e-300)
         check(j1["iterations"] == j2["iterations"] == a.iterations, f"{n}: {a.iterations} iterations on 1 and 2 ranks")
         check(abs(j1["residual_siconos"] - j2["residual_siconos"]) <= 1e-10 * j1["residual_siconos"],
@@ -65,7 +63,7 @@ def invariant(a):
         check(dr <= 1e-10, f"{n}: |r(1 rank) - r(2 ranks)| / |r| = {dr:.2e}")
 
 
-def main():
+def options():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("mode", choices=["load", "invariant"])
     ap.add_argument("files", nargs="+")
@@ -74,11 +72,18 @@ def main():
     ap.add_argument("--solver")
     ap.add_argument("--iterations", type=int, default=50)
     ap.add_argument("--out", default="mpi")
-    a = ap.parse_args()
+    return ap
+
+
+def compare_ranks(a):
     os.makedirs(a.out, exist_ok=True)
     load(a) if a.mode == "load" else invariant(a)
-    check.finish()
+
+
+class OneAndTwoRanks(harness.TestCase):
+    def test_one_and_two_ranks(self):
+        compare_ranks(self.args)
 
 
 if __name__ == "__main__":
-    main()
+    harness.main(options())

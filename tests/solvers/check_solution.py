@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """One solver-matrix row: run delassus-fc on an FCLIB problem, then check the r it wrote
-independently of the C++ code (tools/lib/delassus_tools/fc_fclib.py, numpy + h5py): u = W r + q
+independently of the C++ code (tools/lib/delassus_tools/fc/fclib.py, numpy + h5py): u = W r + q
 from the *original* file's W, q, mu, and Siconos' residual e/max(||q||,||r||,||u||) with
 e = ||r - P_K(r - (u + [mu||u_T||,0,0]))||, asserted against the expected outcome.
 
@@ -13,29 +13,13 @@ import argparse
 import glob
 import os
 import shlex
-import sys
 
 import numpy as np
 
-from delassus_tools import fc_fclib, fc_run
-
-
-def fail(msg):
-    print(f"FAIL: {msg}")
-    sys.exit(1)
-
-
-def read_table(path):
-    """Rows of expected.csv as dicts; options is the rest of the line (may contain commas)."""
-    keys = ["solver", "problem", "ranks", "rtol", "max_it", "expect", "options"]
-    rows = []
-    with open(path) as f:
-        for line in f:
-            line = line.strip()
-            if not line or line.startswith("#") or line.startswith("solver,"):
-                continue
-            rows.append(dict(zip(keys, [c.strip() for c in line.split(",", 6)])))
-    return rows
+from delassus_tools import fc
+import harness
+from harness import fail
+from matrix_table import read_table
 
 
 def same_operator(a, b, rng):
@@ -51,7 +35,7 @@ def same_operator(a, b, rng):
 
 
 def check_row(args):
-    prob = fc_fclib.read_problem(args.problem)
+    prob = fc.fclib.read_problem(args.problem)
     os.makedirs(args.out, exist_ok=True)
     tag = f"{args.solver}.{prob.name}.np{args.ranks}"
     if args.options:
@@ -62,7 +46,7 @@ def check_row(args):
     opts = ["-fc_type", args.solver, "-fc_rtol", str(args.rtol), "-fc_max_it", str(args.max_it),
             "-fc_residual", "siconos", "-fc_on_failure", "continue", "-fc_write_solution", sol]
     opts += shlex.split(args.options or "")
-    res, out, err, rc = fc_run.run(args.delassus_fc, [args.problem], opts, ranks=args.ranks, mpiexec=args.mpiexec,
+    res, out, err, rc = fc.run.run(args.delassus_fc, [args.problem], opts, ranks=args.ranks, mpiexec=args.mpiexec,
                                    check=False, timeout=args.timeout)
     print(out[-3000:])
     if rc != 0:
@@ -74,13 +58,13 @@ def check_row(args):
         fail(f"JSON does not describe this run: {j}")
 
     # The independent check, from the original problem and the written r.
-    written = fc_fclib.read_problem(sol)
+    written = fc.fclib.read_problem(sol)
     if not same_operator(prob, written, np.random.default_rng(1)):
         fail(f"{sol}: W, q or mu differ from {args.problem}")
-    r, u_file = fc_fclib.read_solution(sol)
+    r, u_file = fc.fclib.read_solution(sol)
     if not np.all(np.isfinite(r)):
         fail("r has NaN/Inf entries")
-    siconos, plain, e, u = fc_fclib.residuals(prob, r)
+    siconos, plain, e, u = fc.fclib.residuals(prob, r)
     if np.linalg.norm(u - u_file) > 1e-10 * max(1.0, np.linalg.norm(u)):
         fail(f"written u differs from W r + q by {np.linalg.norm(u - u_file):.3e}")
     print(f"independent: residual_siconos {siconos:.6e} (delassus {j['residual_siconos']:.6e}), "
@@ -104,7 +88,7 @@ def check_row(args):
 def check_coverage(args):
     rows = read_table(args.table)
     have = {(r["solver"], r["problem"]) for r in rows if r["ranks"] == "1"}
-    res, out, err, rc = fc_run.run(args.delassus_fc, [], ["-fc_list_types"], check=False)
+    res, out, err, rc = fc.run.run(args.delassus_fc, [], ["-fc_list_types"], check=False)
     import json
     types = json.loads([l for l in out.splitlines() if l.startswith("{")][-1])["types"]
     problems = sorted(os.path.splitext(os.path.basename(p))[0] for p in glob.glob(os.path.join(args.fclib_dir, "*.hdf5")))
@@ -120,7 +104,7 @@ def check_coverage(args):
     print("OK")
 
 
-def main():
+def options():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--delassus-fc", required=True)
     ap.add_argument("--problem")
@@ -136,12 +120,20 @@ def main():
     ap.add_argument("--coverage", action="store_true")
     ap.add_argument("--table")
     ap.add_argument("--fclib-dir")
-    args = ap.parse_args()
+    return ap
+
+
+def matrix(args):
     if args.coverage:
         check_coverage(args)
     else:
         check_row(args)
 
 
+class SolverMatrix(harness.TestCase):
+    def test_expected_outcome(self):
+        matrix(self.args)
+
+
 if __name__ == "__main__":
-    main()
+    harness.main(options())

@@ -1,10 +1,11 @@
 """Helpers of the split-bottom CTest scripts: run delassus on the tiny cell, read its file."""
 import os
 import subprocess
-import sys
 
 import h5py
 import numpy as np
+
+import harness
 
 SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 BIN = os.environ.get("DELASSUS_BINARY_DIR", os.path.join(SRC, "build"))
@@ -16,8 +17,6 @@ PREP = os.path.join(WORK, "prep")  # the prepared tiny cell (test sb_prepare)
 PREP_OPTS = ["-options_file_yaml", TINY, "-sb_stop_after", "prepared", "-checkpoint_dir", "ckpt",
              "-checkpoint_every", "200", "-output_dir", "out"]
 
-failures = []
-
 
 def run(cwd, opts, expect_rc=0):
     """Runs delassus in cwd (created) and returns (returncode, stdout+stderr)."""
@@ -25,7 +24,7 @@ def run(cwd, opts, expect_rc=0):
     p = subprocess.run([DELASSUS] + opts, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     if expect_rc is not None and p.returncode != expect_rc:
         print(p.stdout[-4000:])
-        sys.exit(f"delassus {' '.join(opts)} in {cwd}: exit status {p.returncode}, expected {expect_rc}")
+        harness.fail(f"delassus {' '.join(opts)} in {cwd}: exit status {p.returncode}, expected {expect_rc}")
     return p.returncode, p.stdout
 
 
@@ -33,14 +32,3 @@ def timeseries(path):
     with h5py.File(path, "r") as f:
         return {k: np.asarray(v[...]) for k, v in f["timeseries"].items() if v.ndim == 1}
 
-
-def check(cond, msg):
-    print(("ok   " if cond else "FAIL ") + msg)
-    if not cond:
-        failures.append(msg)
-
-
-def done():
-    if failures:
-        sys.exit(f"{len(failures)} check(s) failed")
-    print("all checks passed")

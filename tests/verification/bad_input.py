@@ -3,13 +3,13 @@
 file that looks complete (no run.h5; the partial run.h5.part is removed)."""
 import os
 import subprocess
-import sys
 import tempfile
+
+import harness
 
 SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 BIN = os.environ.get("DELASSUS_BINARY_DIR", os.path.join(SRC, "build"))
 BASE = os.path.join(SRC, "cases", "verification", "collision.yaml")
-failures = []
 
 
 def expect_error(label, args, *needles, files=None):
@@ -31,41 +31,40 @@ def expect_error(label, args, *needles, files=None):
     left = os.listdir(out) if os.path.isdir(out) else []
     if left:
         problems.append("left files behind: %s" % left)
-    print("%-4s %s -> %s" % ("FAIL" if problems else "ok", label, msg or "(no message)"))
-    for q in problems:
-        print("       " + q)
-    if problems:
-        failures.append(label)
+    harness.check(not problems, "%s -> %s%s" % (label, msg or "(no message)", "".join("\n       " + q for q in problems)))
 
 
 SPHERE = "case_type: spheres\nspheres:\n  x: 0,0,0\n  radius: 1e-3\nrun:\n  steps: 3\n"
 
-expect_error("missing case file", ["-options_file_yaml", "@TMP/nope.yaml"], "cannot open case file", "nope.yaml")
-expect_error("malformed case file", ["-options_file_yaml", "@TMP/bad.yaml"], "bad.yaml:4:", "malformed YAML",
-             files={"bad.yaml": "case_type: spheres\nworld:\n  dt: 1e-3\n   gravity: 0,0,-9.81\n"})
-expect_error("case file that is not a mapping", ["-options_file_yaml", "@TMP/list.yaml"], "list.yaml:1:",
-             "expected a mapping", files={"list.yaml": "- a\n- b\n"})
-expect_error("misspelled option in the case file", ["-options_file_yaml", "@TMP/typo.yaml"],
-             "unused option", "-world_dtt", "typo.yaml:8", files={"typo.yaml": SPHERE + "world:\n  dtt: 1e-3\n"})
-expect_error("unknown option on the command line", ["-options_file_yaml", BASE, "-fc_rtoll", "1e-8"],
-             "unused option", "-fc_rtoll")
-expect_error("unknown solver type", ["-options_file_yaml", BASE, "-fc_type", "nsgss"], "nsgss", "known:")
-expect_error("unknown case type", ["-options_file_yaml", BASE, "-case_type", "sphers"], "sphers", "known:")
-expect_error("non-positive dt", ["-options_file_yaml", BASE, "-world_dt", "0"], "-world_dt must be positive")
-expect_error("non-positive radius", ["-options_file_yaml", BASE, "-spheres_radius", "1e-3,-1e-3"], "radius",
-             "sphere 1")
-expect_error("negative friction (spheres)", ["-options_file_yaml", BASE, "-world_mu", "-0.1"], "-world_mu", ">= 0")
-expect_error("negative friction (plane)", ["-options_file_yaml", BASE, "-planes_point", "0,0,-2e-3",
-                                           "-planes_normal", "0,0,1", "-planes_mu", "-0.2"], "-planes_mu", "< 0")
-expect_error("overlapping spheres", ["-options_file_yaml", BASE, "-spheres_x", "0,0,0,1.5e-3,0,0"],
-             "sphere 0 and sphere 1 overlap", "radii")
-expect_error("list of the wrong length", ["-options_file_yaml", BASE, "-spheres_v", "1,2,3,4"], "-spheres_v",
-             "multiple of 3")
-expect_error("a run without an end", ["-options_file_yaml", BASE, "-run_steps", "-1"], "no end")
-# Gravity so strong that the velocity overflows in the first step: the NaN/Inf check names it.
-expect_error("non-finite state during the run", ["-options_file_yaml", BASE, "-world_gravity", "0,0,-1e307",
-                                                 "-world_dt", "100"], "non-finite", "sphere 0", "step")
 
-if failures:
-    sys.exit("FAILED: " + "; ".join(failures))
-print("all bad-input checks passed")
+class BadInput(harness.TestCase):
+    def test_bad_input(self):
+        expect_error("missing case file", ["-options_file_yaml", "@TMP/nope.yaml"], "cannot open case file", "nope.yaml")
+        expect_error("malformed case file", ["-options_file_yaml", "@TMP/bad.yaml"], "bad.yaml:4:", "malformed YAML",
+                     files={"bad.yaml": "case_type: spheres\nworld:\n  dt: 1e-3\n   gravity: 0,0,-9.81\n"})
+        expect_error("case file that is not a mapping", ["-options_file_yaml", "@TMP/list.yaml"], "list.yaml:1:",
+                     "expected a mapping", files={"list.yaml": "- a\n- b\n"})
+        expect_error("misspelled option in the case file", ["-options_file_yaml", "@TMP/typo.yaml"],
+                     "unused option", "-world_dtt", "typo.yaml:8", files={"typo.yaml": SPHERE + "world:\n  dtt: 1e-3\n"})
+        expect_error("unknown option on the command line", ["-options_file_yaml", BASE, "-fc_rtoll", "1e-8"],
+                     "unused option", "-fc_rtoll")
+        expect_error("unknown solver type", ["-options_file_yaml", BASE, "-fc_type", "nsgss"], "nsgss", "known:")
+        expect_error("unknown case type", ["-options_file_yaml", BASE, "-case_type", "sphers"], "sphers", "known:")
+        expect_error("non-positive dt", ["-options_file_yaml", BASE, "-world_dt", "0"], "-world_dt must be positive")
+        expect_error("non-positive radius", ["-options_file_yaml", BASE, "-spheres_radius", "1e-3,-1e-3"], "radius",
+                     "sphere 1")
+        expect_error("negative friction (spheres)", ["-options_file_yaml", BASE, "-world_mu", "-0.1"], "-world_mu", ">= 0")
+        expect_error("negative friction (plane)", ["-options_file_yaml", BASE, "-planes_point", "0,0,-2e-3",
+                                                   "-planes_normal", "0,0,1", "-planes_mu", "-0.2"], "-planes_mu", "< 0")
+        expect_error("overlapping spheres", ["-options_file_yaml", BASE, "-spheres_x", "0,0,0,1.5e-3,0,0"],
+                     "sphere 0 and sphere 1 overlap", "radii")
+        expect_error("list of the wrong length", ["-options_file_yaml", BASE, "-spheres_v", "1,2,3,4"], "-spheres_v",
+                     "multiple of 3")
+        expect_error("a run without an end", ["-options_file_yaml", BASE, "-run_steps", "-1"], "no end")
+        # Gravity so strong that the velocity overflows in the first step: the NaN/Inf check names it.
+        expect_error("non-finite state during the run", ["-options_file_yaml", BASE, "-world_gravity", "0,0,-1e307",
+                                                         "-world_dt", "100"], "non-finite", "sphere 0", "step")
+
+
+if __name__ == "__main__":
+    harness.main()

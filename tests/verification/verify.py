@@ -1,24 +1,25 @@
 #!/usr/bin/python3
 """Verification cases of the time step against closed-form answers.
 
-    verify.py CASE [extra delassus options...]
+    verify.py [Verification.test_CASE ...]   (CASE as in CASES, '-' written '_')
 
 Runs build/delassus on cases/verification/<file>.yaml into a temporary directory and checks
 the numbers in its HDF5 output. Each check prints what it compares and fails loudly.
 """
 import os
 import subprocess
-import sys
 import tempfile
 
 import h5py
 import numpy as np
 
+import harness
+from harness import check as soft_check
+
 SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 BIN = os.environ.get("DELASSUS_BINARY_DIR", os.path.join(SRC, "build"))
 G = 9.81
 RHO = 2400.0
-FAILURES = []
 
 
 def run(case_file, *opts):
@@ -27,7 +28,7 @@ def run(case_file, *opts):
            "-output_dir", out, "-run_progress_seconds", "0", *opts]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
-        sys.exit("delassus failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr + p.stdout))
+        harness.fail("delassus failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr + p.stdout))
     f = h5py.File(os.path.join(out, "run.h5"), "r")
     assert f.attrs["complete"] == 1, "output file not marked complete"
     return f
@@ -41,10 +42,7 @@ def check(what, got, want, tol, rel=False):
         shown = "got %s want %s" % (np.array2string(got, precision=9), np.array2string(want, precision=9))
     else:
         shown = "%d values" % got.size
-    print("%-4s %s: %s (max %s error %.3g, tol %.3g)" % (
-        "ok" if ok else "FAIL", what, shown, "relative" if rel else "absolute", err, tol))
-    if not ok:
-        FAILURES.append(what)
+    soft_check(ok, "%s: %s (max %s error %.3g, tol %.3g)" % (what, shown, "relative" if rel else "absolute", err, tol))
 
 
 def snapshots(f):
@@ -216,10 +214,12 @@ CASES = {
     "packing": lambda: packing(False), "packing-gravity": lambda: packing(True),
 }
 
+class Verification(harness.TestCase):
+    """One test per case: verify.py Verification.test_sliding runs one."""
+
+
+for _name, _case in CASES.items():
+    setattr(Verification, "test_" + _name.replace("-", "_"), lambda self, case=_case: case())
+
 if __name__ == "__main__":
-    if len(sys.argv) != 2 or sys.argv[1] not in CASES:
-        sys.exit("usage: verify.py {%s}" % "|".join(CASES))
-    CASES[sys.argv[1]]()
-    if FAILURES:
-        sys.exit("FAILED: " + "; ".join(FAILURES))
-    print("all checks passed")
+    harness.main()

@@ -1,7 +1,7 @@
 """report.md and results.json of the split-bottom analysis."""
 import json
 import os
-from . import sb_fit
+from . import fit
 
 UNITS = ("Lengths are in units of the largest grain radius R_max (x, z, W, H, L_x), velocities in "
          "units of v_shear, stresses in Pa, time as the shear displacement "
@@ -175,7 +175,7 @@ def _series_section(series, figs):
     rows = []
     for name, f in series["fits"].items():
         rows.append([name.replace("_", " "),
-                     _pm(f["slope"], f["slope_err"]) if f else f"n/a (needs 2 heights at least {sb_fit.MIN_H_SPAN}x apart)",
+                     _pm(f["slope"], f["slope_err"]) if f else f"n/a (needs 2 heights at least {fit.MIN_H_SPAN}x apart)",
                      _fmt(f["prefactor"]) if f else "n/a", f["n"] if f else 0])
     L += ["Power law W_top = c H^b (least squares in log-log; paper: b ≈ 2/3):", "",
           _table(["group", "slope b", "prefactor c", "number of runs"], rows), ""]

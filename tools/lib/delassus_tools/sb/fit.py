@@ -2,7 +2,7 @@
 the stress axes (Ries, Unger, Wolf, PRE 76, 051301 (2007); ../shared/paper/).
 
 Units throughout: lengths in R_max, velocities in v_shear, stresses in Pa, time as lambda.
-Every function takes plain arrays (see sb_fields for the reader) and returns plain numbers or
+Every function takes plain arrays (see fields.py for the reader) and returns plain numbers or
 arrays, so the tests can check each against a closed form.
 """
 import math

@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from . import sb_fit  # noqa: E402
+from . import fit  # noqa: E402
 
 plt.rcParams.update({"font.size": 9, "axes.titlesize": 9, "legend.fontsize": 8,
                      "figure.dpi": 110, "savefig.bbox": "tight"})
@@ -33,7 +33,7 @@ def _decorate(ax, xlabel, ylabel, title, legend_loc="best", grid="major"):
 
 
 def _occupied(run, win, opts):
-    return sb_fit.cell_mask(win.mass, opts.mass_frac)
+    return fit.cell_mask(win.mass, opts.mass_frac)
 
 
 def _ortho_panel(ax, fig, run, win, opts, title):
@@ -98,7 +98,7 @@ def fig_profiles(run, num, arr, opts, outdir):
         m = cm[iz]
         ax.plot(run.x[m], merged.v[iz, m, 1], "o", ms=3, color=col, mfc="none",
                 label=f"z = {run.z[iz]:.1f} (z/H = {run.z[iz] / run.H:.2f})")
-        ax.plot(xf, sb_fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", color=col, lw=1,
+        ax.plot(xf, fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", color=col, lw=1,
                 label=f"erf fit: $x_c$ = {prof['xc'][iz]:.2f}, W = {prof['W'][iz]:.2f}")
     if num["top"]:
         half = 5.0 * num["top"]["W_top"]
@@ -147,7 +147,7 @@ def fig_tail(run, num, arr, opts, outdir):
             ax.semilogy(np.abs(xi), np.where(tail > 0, tail, np.nan), "o", ms=3, mfc="none",
                         color=f"C{c}", label=f"{w.name}: λ = {w.lambda_begin:g}–{w.lambda_end:g}")
         xi = np.linspace(0, 5, 200)
-        ax.semilogy(xi, 1 - sb_fit.erf_profile(xi, 0.0, 1.0), "k-", lw=1, label="erf (Gaussian tail)")
+        ax.semilogy(xi, 1 - fit.erf_profile(xi, 0.0, 1.0), "k-", lw=1, label="erf (Gaussian tail)")
         ax.semilogy(xi, 1 - np.tanh(xi / math.sqrt(math.pi / 2)), "k--", lw=1,
                     label="tanh, same central slope")
         ax.set_ylim(1e-4, 1.5)
@@ -164,7 +164,7 @@ def fig_width(run, num, arr, opts, outdir):
     prof, top = arr["prof"], num["top"]
     fig, axs = plt.subplots(1, 2, figsize=(8.0, 3.6), constrained_layout=True)
     s = np.linspace(0, 1, 200)
-    axs[0].plot(s, sb_fit.quarter_circle(s), "k-", lw=1, label=r"quarter circle $\sqrt{1-(1-z/H)^2}$")
+    axs[0].plot(s, fit.quarter_circle(s), "k-", lw=1, label=r"quarter circle $\sqrt{1-(1-z/H)^2}$")
     ok = prof["ok"]
     if top:
         Wt, Wm = top["W_top"], top["W_top_moment"]
@@ -335,7 +335,7 @@ def fig_series_collapse(items, outdir):
     axs = axs[0]
     s = np.linspace(0, 1, 200)
     for ax, grav in zip(axs, groups):
-        ax.plot(s, sb_fit.quarter_circle(s), "k-", lw=1, label="quarter circle")
+        ax.plot(s, fit.quarter_circle(s), "k-", lw=1, label="quarter circle")
         for i, (run, num, arr) in enumerate(x for x in items if x[0].gravity == grav):
             t, prof = num["top"], arr["prof"]
             if not t:
@@ -385,7 +385,7 @@ def fig_series_width(items, opts, outdir):
         xf = np.linspace(run.x[0], run.x[-1], 400)
         axs[1].plot(run.x[m], arr["merged"].v[iz, m, 1], "o", ms=3, mfc="none", color=col,
                     label=f"{run.label}, z = {run.z[iz]:.1f}")
-        axs[1].plot(xf, sb_fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", lw=1, color=col)
+        axs[1].plot(xf, fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", lw=1, color=col)
     _decorate(axs[0], r"$z$ [$R_\mathrm{max}$]", r"$W(z)$ [$R_\mathrm{max}$] (erf fit)",
               "width of the shear zone", "lower right")
     _decorate(axs[1], r"$x$ [$R_\mathrm{max}$]", r"$v_y\,/\,v_\mathrm{shear}$",

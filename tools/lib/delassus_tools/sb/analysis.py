@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 
-from . import sb_fit
-from .sb_fields import merge_windows
+from . import fit
+from .fields import merge_windows
 
 
 def _f(v):
@@ -55,9 +55,9 @@ def _timeseries_summary(run, lam0, lam1):
 
 def analyze_window(run, win, opts):
     H = win.H if np.isfinite(win.H) and win.H > 0 else run.H
-    prof = sb_fit.profile_fits(run.x, run.z, win, opts)
-    top = sb_fit.top_width(run.z, H, prof)
-    orth = sb_fit.orthogonal(win, opts, run.x, run.z)
+    prof = fit.profile_fits(run.x, run.z, win, opts)
+    top = fit.top_width(run.z, H, prof)
+    orth = fit.orthogonal(win, opts, run.x, run.z)
     ok = prof["ok"]
     xc_dev = (float(np.max(np.abs(prof["xc"][ok] - 0.5 * run.lx))) if ok.any() else math.nan)
     return prof, top, orth, xc_dev
@@ -78,13 +78,13 @@ def analyze_run(run, opts):
                             W_top_err=t["W_top_err"] if t else None,
                             qc_rms=t["qc_rms"] if t else None,
                             xc_max_dev=xd, ortho_max=o["max"], ortho_rms=o["rms"]))
-    fall = sb_fit.orthogonal_fall(run.windows, opts, run.x, run.z, merge_windows)
-    szz = sb_fit.sigma_zz_profile(run.x, run.z, merged, run.lx, run.H, opts, run.r_max, run.g,
+    fall = fit.orthogonal_fall(run.windows, opts, run.x, run.z, merge_windows)
+    szz = fit.sigma_zz_profile(run.x, run.z, merged, run.lx, run.H, opts, run.r_max, run.g,
                                   run.gravity, run.density, run.pressure, run.ly)
-    maps, sel = sb_fit.stress_axes(run.x, run.z, merged, opts, prof["fill"])
-    stress = sb_fit.stress_summary(maps, sel, merged.mass, opts.gamma_min)
-    cm = sb_fit.cell_mask(merged.mass, opts.mass_frac) & (prof["fill"][:, None] >= opts.sigma_row_fill)
-    stress["vs_gamma"] = sb_fit.stress_vs_gamma(maps, cm)
+    maps, sel = fit.stress_axes(run.x, run.z, merged, opts, prof["fill"])
+    stress = fit.stress_summary(maps, sel, merged.mass, opts.gamma_min)
+    cm = fit.cell_mask(merged.mass, opts.mass_frac) & (prof["fill"][:, None] >= opts.sigma_row_fill)
+    stress["vs_gamma"] = fit.stress_vs_gamma(maps, cm)
 
     heights = [dict(z=run.z[i], z_over_H=run.z[i] / run.H, fill=prof["fill"][i], n=prof["n"][i],
                     used=prof["ok"][i], xc=prof["xc"][i], xc_err=prof["xc_err"][i],
@@ -134,7 +134,7 @@ def analyze_series(results, h_match):
     out = dict(points=pts, fits={})
     for grav, name in ((False, "no_gravity"), (True, "gravity")):
         grp = [p for p in pts if p["gravity"] == grav]
-        f = sb_fit.power_law([p["H"] for p in grp], [p["W_top"] for p in grp]) if grp else None
+        f = fit.power_law([p["H"] for p in grp], [p["W_top"] for p in grp]) if grp else None
         out["fits"][name] = f
-    out["gravity_ratio"] = sb_fit.gravity_ratio(pts, h_match)
+    out["gravity_ratio"] = fit.gravity_ratio(pts, h_match)
     return clean(out)
