@@ -6,8 +6,9 @@ import argparse
 import os
 import shutil
 import subprocess
-import sys
 import time
+
+import harness
 
 ap = argparse.ArgumentParser()
 ap.add_argument("--ranks", type=int, required=True)
@@ -15,17 +16,16 @@ ap.add_argument("--mpiexec", required=True)
 ap.add_argument("--fail-fast", required=True)
 ap.add_argument("--delassus", required=True)
 ap.add_argument("--out", required=True)
-a = ap.parse_args()
 SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 CASE = os.path.join(SRC, "cases", "verification", "collision.yaml")
-n = a.ranks
 # Generous against load on a shared machine, far below "waits forever": a rank failing alone
 # aborts the job about 5 s after its error.
 PROMPT = 90
-failures = []
 
 
 def run(label, argv, *needles, status_zero=False, out=None):
+    a = harness.TestCase.args
+    n = a.ranks
     t0 = time.time()
     # -q: Open MPI's own notices about non-zero exits and MPI_Abort would add lines to stderr.
     try:
@@ -51,29 +51,29 @@ def run(label, argv, *needles, status_zero=False, out=None):
         problems += ["message lacks %r" % s for s in needles if not lines or s not in lines[0]]
     if out and os.path.isdir(out) and os.listdir(out):
         problems.append("left files behind in %s: %s" % (out, os.listdir(out)))
-    print("%-4s -n %d %s (%.1f s, exit %s) -> %s" % ("FAIL" if problems else "ok", n, label, secs, rc,
-                                                      lines[0] if lines else "(no message)"))
-    for q in problems:
-        print("       " + q)
-    if problems:
-        failures.append(label)
+    harness.check(not problems, "-n %d %s (%.1f s, exit %s) -> %s%s" % (
+        n, label, secs, rc, lines[0] if lines else "(no message)", "".join("\n       " + q for q in problems)))
 
 
-shutil.rmtree(a.out, ignore_errors=True)
-os.makedirs(a.out)
-run("no error", [a.fail_fast, "ok"], status_zero=True)
-run("the same error on every rank", [a.fail_fast, "collective"], "fail_fast: error: collective failure on %d ranks" % n)
-for r in sorted({0, n - 1}):
-    run("an error on rank %d alone, the others in a barrier" % r, [a.fail_fast, "local", str(r)],
-        "fail_fast: error: local failure on rank %d" % r)
-out = os.path.join(a.out, "run")
-run("delassus with a misspelled option", [a.delassus, "-options_file_yaml", CASE, "-fc_rtoll", "1e-8",
-                                          "-output_dir", out], "delassus: error: unused option", "-fc_rtoll", out=out)
-run("delassus with a missing case file", [a.delassus, "-options_file_yaml", os.path.join(a.out, "nope.yaml"),
-                                          "-output_dir", out], "delassus: error: cannot open case file", out=out)
-run("delassus on %d ranks" % n, [a.delassus, "-options_file_yaml", CASE, "-output_dir", out],
-    "delassus: error: a simulation runs on one rank", "%d ranks" % n, out=out)
+class FailFast(harness.TestCase):
+    def test_fail_fast(self):
+        a = self.args
+        n = a.ranks
+        shutil.rmtree(a.out, ignore_errors=True)
+        os.makedirs(a.out)
+        run("no error", [a.fail_fast, "ok"], status_zero=True)
+        run("the same error on every rank", [a.fail_fast, "collective"], "fail_fast: error: collective failure on %d ranks" % n)
+        for r in sorted({0, n - 1}):
+            run("an error on rank %d alone, the others in a barrier" % r, [a.fail_fast, "local", str(r)],
+                "fail_fast: error: local failure on rank %d" % r)
+        out = os.path.join(a.out, "run")
+        run("delassus with a misspelled option", [a.delassus, "-options_file_yaml", CASE, "-fc_rtoll", "1e-8",
+                                                  "-output_dir", out], "delassus: error: unused option", "-fc_rtoll", out=out)
+        run("delassus with a missing case file", [a.delassus, "-options_file_yaml", os.path.join(a.out, "nope.yaml"),
+                                                  "-output_dir", out], "delassus: error: cannot open case file", out=out)
+        run("delassus on %d ranks" % n, [a.delassus, "-options_file_yaml", CASE, "-output_dir", out],
+            "delassus: error: a simulation runs on one rank", "%d ranks" % n, out=out)
 
-if failures:
-    sys.exit("FAILED: " + "; ".join(failures))
-print("all fail-fast checks passed on %d ranks" % n)
+
+if __name__ == "__main__":
+    harness.main(ap)
