@@ -1,0 +1,66 @@
+// The particles over ranks: slabs along y, one per rank. y is the periodic shear direction of
+// the split-bottom cell, along which the cell is uniform, so slabs of equal width carry equal
+// work (DESIGN.md section 7). Communication goes through PetscSF.
+//
+// A rank's World holds the spheres it owns (ascending global id), then ghost copies of other
+// ranks' spheres within reach of its slab (ascending global id), and the contacts it owns:
+// those whose lower-id sphere it owns (a plane's or the piston's: those of its sphere). Global
+// body ids: a sphere's index in the undecomposed world, planes N.., the piston N+P, with N the
+// total sphere count; a decomposed world keys its contacts by these (on one rank they are the
+// local ids).
+#pragma once
+
+#include "engine/world.hpp"
+
+#include <petscsf.h>
+
+#include <vector>
+
+namespace delassus {
+
+class Decomposition {
+public:
+  Decomposition() = default;
+  Decomposition(const Decomposition &) = delete;
+  Decomposition &operator=(const Decomposition &) = delete;
+  ~Decomposition();
+
+  // reach: how far beyond its slab a rank sees (2 R_max + alert distance, the detection reach).
+  PetscErrorCode setUp(MPI_Comm comm, const WorldParams &par, double reach);
+  // From a world built alike on every rank (global id = index): each rank keeps its slab's
+  // spheres and contacts, and gets its ghosts.
+  PetscErrorCode distribute(World *w);
+  // After the positions changed: spheres that left their slab move to the new owner with all
+  // their state and the contacts they own (warm-start impulses included); ghosts are rebuilt.
+  PetscErrorCode migrate(World *w);
+  // Ghost copies take their owners' x, v and w.
+  PetscErrorCode refreshGhosts(World *w) const;
+
+  PetscMPIInt slabOf(double y) const;
+  // Whether y lies within reach of slab r (minimum image in a periodic direction).
+  bool withinReach(double y, PetscMPIInt r) const;
+  PetscInt owned() const { return nowned_; }
+  PetscInt total() const { return ntotal_; }
+  PetscInt globalId(PetscInt b) const { return gid_[b]; } // of local sphere b
+  // Global body id of local body b (sphere, plane or piston of w).
+  PetscInt globalBody(const World &w, PetscInt b) const;
+  // Local body of global body g, -1 if this rank holds no copy.
+  PetscInt localBody(const World &w, PetscInt g) const;
+  MPI_Comm comm() const { return comm_; }
+
+private:
+  PetscErrorCode exchange(World *w, bool replicated);
+  PetscErrorCode buildGhosts(World *w, Spheres *owned);
+  void remapContacts(World *w, const std::vector<double> &records);
+
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  PetscMPIInt rank_ = 0, size_ = 1;
+  double y_lo_ = 0, ly_ = 1, reach_ = 0;
+  bool periodic_ = false;
+  PetscInt ntotal_ = 0, nowned_ = 0;
+  std::vector<PetscInt> gid_;
+  PetscSF ghost_sf_ = nullptr; // leaves: ghost columns; roots: the owners' columns
+  MPI_Datatype vec3_ = MPI_DATATYPE_NULL;
+};
+
+} // namespace delassus
