@@ -12,9 +12,20 @@ set(DELASSUS_TEST_ENV
     DELASSUS_SOURCE_DIR=${CMAKE_SOURCE_DIR} DELASSUS_BINARY_DIR=${CMAKE_BINARY_DIR}
     DELASSUS_FCLIB_DIR=${DELASSUS_FCLIB_DIR})
 
-# delassus_test(NAME name COMMAND cmd... [LABELS l...] [TIMEOUT s] [PROCESSORS n])
+# Every test carries exactly one of these labels, so `ctest -L <label>` partitions the suite:
+#   unit    one piece against closed forms or an independent implementation, seconds;
+#   system  the programs end to end (delassus, delassus-fc, the tools) on real cases;
+#   matrix  the solver matrix, one test per row of tests/solvers/expected.csv;
+#   mpi     anything under mpiexec with >= 2 ranks.
+# tests/layout/check_labels.py checks it on the configured suite.
+set(DELASSUS_TEST_LABELS unit system matrix mpi)
+
+# delassus_test(NAME name COMMAND cmd... LABEL unit|system|matrix|mpi [TIMEOUT s] [PROCESSORS n])
 function(delassus_test)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT;PROCESSORS" "COMMAND;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;TIMEOUT;PROCESSORS;LABELS" "COMMAND" ${ARGN})
+  if(NOT T_LABELS IN_LIST DELASSUS_TEST_LABELS)
+    message(FATAL_ERROR "delassus_test(${T_NAME}): LABELS '${T_LABELS}' must be one of ${DELASSUS_TEST_LABELS}")
+  endif()
   add_test(NAME ${T_NAME} COMMAND ${T_COMMAND} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
@@ -28,16 +39,16 @@ function(delassus_test)
   set_tests_properties(${T_NAME} PROPERTIES ENVIRONMENT
                        "${DELASSUS_TEST_ENV};OMPI_MCA_orte_tmpdir_base=/tmp/delassus-ompi/${tmp_hash}"
                        TIMEOUT ${T_TIMEOUT})
-  if(T_LABELS)
-    set_tests_properties(${T_NAME} PROPERTIES LABELS "${T_LABELS}")
-  endif()
+  set_tests_properties(${T_NAME} PROPERTIES LABELS ${T_LABELS})
   if(T_PROCESSORS)
     set_tests_properties(${T_NAME} PROPERTIES PROCESSORS ${T_PROCESSORS})
   endif()
 endfunction()
 
 # delassus_gtest(target sources...): a GoogleTest executable with PETSc initialised by
-# tests/gtest_petsc_main.cpp; each TEST becomes a CTest test.
+# tests/gtest_petsc_main.cpp; each TEST becomes a CTest test labelled unit. Suites named
+# *MultiRank compare runs on different numbers of ranks: they are left out here and run only
+# under mpiexec (a delassus_test labelled mpi with --gtest_filter=...MultiRank.*).
 function(delassus_gtest target)
   add_executable(${target} ${ARGN} ${CMAKE_SOURCE_DIR}/tests/gtest_petsc_main.cpp)
   target_link_libraries(${target} PRIVATE delassus_run GTest::gtest)
@@ -47,7 +58,8 @@ function(delassus_gtest target)
   # so the test environment is set by tests/gtest_petsc_main.cpp itself (and data paths are
   # compile definitions).
   gtest_discover_tests(${target} WORKING_DIRECTORY ${CMAKE_BINARY_DIR} DISCOVERY_MODE PRE_TEST
-                       DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 300)
+                       DISCOVERY_TIMEOUT 120 TEST_FILTER -*MultiRank.*
+                       PROPERTIES TIMEOUT 300 LABELS unit)
 endfunction()
 
 file(GLOB DELASSUS_TEST_AREAS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)

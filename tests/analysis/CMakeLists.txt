@@ -2,5 +2,5 @@
 foreach(part Recovery Series Errors)
   delassus_test(NAME analysis.sb_analyze.${part}
                 COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sb_analyze.py ${part}
-                LABELS analysis TIMEOUT 180)
+                LABELS unit TIMEOUT 180)
 endforeach()

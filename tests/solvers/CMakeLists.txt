@@ -25,10 +25,10 @@ foreach(line IN LISTS fc_matrix_lines)
     string(STRIP "${${v}}" ${v})
   endforeach()
   set(name fc-matrix.${f_solver}.${f_problem})
-  set(labels solver-matrix)
+  set(label matrix)
   if(f_ranks GREATER 1)
     string(APPEND name .np${f_ranks})
-    list(APPEND labels mpi)
+    set(label mpi)
   endif()
   if(name IN_LIST fc_matrix_names)
     set(k 2)
@@ -42,15 +42,15 @@ foreach(line IN LISTS fc_matrix_lines)
                 COMMAND ${FC_CHECK} --problem ${DELASSUS_FCLIB_DIR}/${f_problem}.hdf5 --solver ${f_solver}
                         --ranks ${f_ranks} --mpiexec ${MPIEXEC_EXECUTABLE} --rtol ${f_rtol} --max-it ${f_max_it}
                         --expect ${f_expect} "--options=${f_options}" --out ${CMAKE_CURRENT_BINARY_DIR}/matrix
-                LABELS ${labels} PROCESSORS ${f_ranks} TIMEOUT 240)
+                LABELS ${label} PROCESSORS ${f_ranks} TIMEOUT 240)
 endforeach()
 
 delassus_test(NAME fc-python-residual
               COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_fc_fclib.py
-              LABELS solver-matrix TIMEOUT 60)
+              LABELS unit TIMEOUT 60)
 delassus_test(NAME fc-matrix-coverage
               COMMAND ${FC_CHECK} --coverage --table ${FC_MATRIX_TABLE} --fclib-dir ${DELASSUS_FCLIB_DIR}
-              LABELS solver-matrix TIMEOUT 60)
+              LABELS matrix TIMEOUT 60)
 
 # Under mpiexec -n 2 (besides the ranks = 2 rows of the table): the FCLIB load distributes W so
 # that one r has the same residual on 1 and 2 ranks; solvers whose iterates do not depend on the

@@ -5,7 +5,7 @@ from the *original* file's W, q, mu, and Siconos' residual e/max(||q||,||r||,||u
 e = ||r - P_K(r - (u + [mu||u_T||,0,0]))||, asserted against the expected outcome.
 
   check_solution.py --delassus-fc EXE --problem P.hdf5 --solver nsgs --rtol 1e-8 --max-it 3000 \
-      --expect converges|fails [--ranks 2 --mpiexec mpiexec] [--options "-fc_nsgs_omega 1.2"] --out DIR
+      --expect converges|fails:RESIDUAL [--ranks 2 --mpiexec mpiexec] [--options "-fc_nsgs_omega 1.2"] --out DIR
   check_solution.py --coverage --table expected.csv --fclib-dir DIR --delassus-fc EXE
       (every registered solver x every problem has a row)
 """
@@ -20,6 +20,10 @@ from delassus_tools import fc
 import harness
 from harness import fail
 from matrix_table import read_table
+
+# A fails row records the residual the solver reaches in max_it iterations; it may end up to
+# this factor above it (rounding moves where a stalled iteration ends) before the row fails.
+FAILS_SLACK = 1.5
 
 
 def same_operator(a, b, rng):
@@ -76,10 +80,14 @@ def check_row(args):
             fail(f"expected convergence to {args.rtol:g}: recomputed residual {siconos:.3e}")
         if not j["converged"] or j["iterations"] > args.max_it:
             fail(f"expected convergence within {args.max_it} iterations: {j['reason']} after {j['iterations']}")
-    elif args.expect == "fails":
+    elif args.expect.startswith("fails:"):
         if siconos <= args.rtol or j["converged"]:
             fail(f"expected no convergence within {args.max_it} iterations, but it reached {siconos:.3e} "
                  f"({j['reason']}, {j['iterations']} it): update tests/solvers/expected.csv")
+        reached = float(args.expect[len("fails:"):])
+        if not siconos <= FAILS_SLACK * reached:
+            fail(f"got worse: residual {siconos:.3e} after {j['iterations']} iterations, the row records "
+                 f"{reached:.3e} (at most {FAILS_SLACK:g}x that passes)")
     else:
         fail(f"unknown expectation {args.expect!r}")
     print("OK")

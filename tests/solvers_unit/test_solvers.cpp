@@ -138,9 +138,13 @@ TEST(Solvers, ApgdConvexifiedModeSolvesTheConvexProblem) {
   for (int a = 0; a < d.nc(); a++) EXPECT_NEAR(u(3 * a), mu * u.segment<2>(3 * a + 1).norm(), 1e-8);
 }
 
-TEST(Solvers, SameResidualOnAnyNumberOfRanks) {
+TEST(SolversMultiRank, SameResidualOnAnyNumberOfRanks) {
   // The residual reported on PETSC_COMM_WORLD is the one of the gathered r on one rank; pjacobi
   // and apgd do the same arithmetic on any number of ranks (up to reduction order).
+  PetscMPIInt size;
+  (void)MPI_Comm_size(PETSC_COMM_WORLD, &size);
+  // On one rank both runs are the same computation: the comparison would hold trivially.
+  ASSERT_GE(size, 2) << "run under mpiexec -n 2 or more (CTest: solvers_unit_mpi2)";
   const DenseProblem d = SpherePyramid(6, 0.3, 1e-3, 9);
   for (const Config &c : {Config{"nsgs", "nsgs", {}}, Config{"pjacobi", "pjacobi", {}},
                           Config{"apgd", "apgd", {}}}) {

@@ -5,10 +5,15 @@ delassus_gtest(test_split_bottom test_fields_checkpoint.cpp test_cell.cpp)
 
 set(sb_dir ${CMAKE_CURRENT_SOURCE_DIR})
 delassus_test(NAME split_bottom.prepare COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_prepare.py
-              LABELS split_bottom TIMEOUT 300)
+              LABELS system TIMEOUT 300)
 set_tests_properties(split_bottom.prepare PROPERTIES FIXTURES_SETUP sb_prepared)
 foreach(t shear gravity restart)
   delassus_test(NAME split_bottom.${t} COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_${t}.py
-                LABELS split_bottom TIMEOUT 300)
+                LABELS system TIMEOUT 300)
   set_tests_properties(split_bottom.${t} PROPERTIES FIXTURES_REQUIRED sb_prepared)
 endforeach()
+set_tests_properties(split_bottom.shear PROPERTIES FIXTURES_SETUP sb_sheared)
+# tools/sb-analyze on the sheared cell (a real run, beside tests/analysis' synthetic files).
+delassus_test(NAME split_bottom.analyze COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_analyze.py
+              LABELS system TIMEOUT 240)
+set_tests_properties(split_bottom.analyze PROPERTIES FIXTURES_REQUIRED sb_sheared)

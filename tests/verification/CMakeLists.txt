@@ -3,7 +3,7 @@ foreach(case sphere-at-rest column sliding incline dt-convergence collision peri
   string(REPLACE "-" "_" case_ ${case})
   delassus_test(NAME verification.${case}
                 COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/verify.py Verification.test_${case_}
-                LABELS verification TIMEOUT 600)
+                LABELS system TIMEOUT 600)
 endforeach()
 delassus_test(NAME verification.bad-input COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.py
-              LABELS verification)
+              LABELS system)

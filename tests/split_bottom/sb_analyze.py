@@ -1,0 +1,57 @@
+#!/usr/bin/python3
+"""tools/sb-analyze on a real run: the sheared tiny cell of sb_shear (fixture sb_sheared), not a
+synthetic file. Its numbers against the run file read independently here: the cell's dimensions
+and load from /fields' attributes, every window used with its lambda range, the packing fraction
+of the coarse mass field against the simulator's own (/timeseries/packing_fraction, a geometric
+count), sigma_zz against the piston pressure and W_top within the cell."""
+import json
+import math
+import os
+import shutil
+import subprocess
+
+import h5py
+import numpy as np
+
+import harness
+from harness import check
+from sbtest import SRC, WORK
+
+
+class AnalyzeShearedCell(harness.TestCase):
+    def test_analyze_real_run(self):
+        run = os.path.join(WORK, "shear", "out", "run.h5")
+        out = os.path.join(WORK, "analysis")
+        shutil.rmtree(out, ignore_errors=True)
+        p = subprocess.run([os.path.join(SRC, "tools", "sb-analyze"), run, "-o", out, "--figures", "none"],
+                           capture_output=True, text=True, timeout=240)
+        print(p.stdout[-2000:], p.stderr[-2000:])
+        self.assertEqual(p.returncode, 0, "sb-analyze on the sheared tiny cell")
+        with open(os.path.join(out, "results.json")) as f:
+            r = json.load(f)["runs"][0]
+        with h5py.File(run, "r") as f:
+            a = dict(f["fields"].attrs)
+            windows = sorted(k for k in f["fields"] if k.startswith("window_"))
+            w = [dict(f["fields"][k].attrs) for k in windows]
+            ts = f["timeseries"]
+            shear = ts["stage"][:] >= 3
+            phi = float(ts["packing_fraction"][:][shear].mean())
+        par, R = r["parameters"], a["r_max"]
+        check(math.isclose(par["lx"], a["lx"] / R) and math.isclose(par["ly"], a["ly"] / R),
+              f"cell {par['lx']} x {par['ly']} R_max = /fields lx, ly over r_max")
+        check(math.isclose(par["H"], np.mean([x["H"] for x in w]) / R), f"H {par['H']:.4f} R_max from the windows")
+        check(par["pressure_Pa"] == a["pressure"] and par["v_shear_m_per_s"] == a["v_shear"], "pressure and v_shear")
+        check(r["windows_used"] == windows and r["lambda_range"] == [w[0]["lambda_begin"], w[-1]["lambda_end"]],
+              f"windows {r['windows_used']} over lambda {r['lambda_range']}")
+        pf = r["sigma_zz"]["packing_fraction_mass_field"]
+        check(abs(pf / phi - 1) < 0.03, f"packing fraction of the mass field {pf:.4f} vs the simulator's {phi:.4f} (3%)")
+        s = r["sigma_zz"]["mean"]
+        check(abs(s / a["pressure"] - 1) < 0.1, f"sigma_zz in the central columns {s:.1f} Pa vs the piston's {a['pressure']} Pa (10%)")
+        wt = r["top"]["W_top"]
+        check(0 < wt < par["lx"] / 2, f"W_top {wt:.3f} R_max inside the half cell")
+        with open(os.path.join(out, "report.md")) as f:
+            check(run in f.read(), "report.md names the run file")
+
+
+if __name__ == "__main__":
+    harness.main()
