@@ -1,6 +1,7 @@
 // delassus-fc: solve FCLIB local frictional-contact problems with any registered solver.
 //   delassus-fc -fc_file P.hdf5 [-fc_file Q.hdf5 ... | -fc_file P.hdf5,Q.hdf5] -fc_type nsgs
 //               [-fc_rtol 1e-8 -fc_monitor -fc_json -fc_write_solution S.hdf5 ...]
+#include "app/program.hpp"
 #include "fctool/fc_app.hpp"
 #include "fctool/fc_args.hpp"
 
@@ -15,8 +16,5 @@ int main(int argc, char **argv) {
   std::vector<std::string> storage;
   std::vector<char *> args;
   delassus::MergeListOption(&argc, &argv, "-fc_file", &storage, &args);
-  PetscCall(PetscInitialize(&argc, &argv, nullptr, help));
-  PetscErrorCode ierr = delassus::RunDelassusFC();
-  PetscCall(PetscFinalize());
-  return ierr ? 1 : 0;
+  return delassus::RunProgram(argc, argv, help, delassus::RunDelassusFC);
 }

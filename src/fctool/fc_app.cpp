@@ -76,7 +76,7 @@ PetscErrorCode AppOptionsRead(AppOptions *o) {
   PetscBool help;
   PetscCall(PetscOptionsHasHelp(nullptr, &help));
   PetscCheck(!o->files.empty() || o->list_types || help, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT,
-             "delassus-fc: no problem given: use -fc_file P.hdf5 [-fc_file Q.hdf5 ...]");
+             "no problem given: use -fc_file P.hdf5 [-fc_file Q.hdf5 ...]");
   PetscCheck(!o->evaluate_only || o->guess != GuessKind::none, PETSC_COMM_WORLD, PETSC_ERR_USER_INPUT,
              "-fc_evaluate_only evaluates a stored r: give -fc_guess guess|solution");
   PetscCall(PerFilePaths("-fc_write_solution", solutions, o->files, &o->solutions));

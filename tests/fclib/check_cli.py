@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """delassus-fc's command line: several files (repeated option, several values, comma list),
 the -fc_json lines (last lines, one per solve, all keys), -fc_write_solution with {name},
--fc_history_file, -fc_evaluate_only, and clear errors for missing/unreadable/wrong files and
-unused options. Malformed FCLIB files are made here with h5py."""
+-fc_history_file, -fc_evaluate_only, and clear errors (one line "delassus-fc: error: ...") for
+missing/unreadable/wrong files and unused options. Malformed FCLIB files are made here with h5py."""
 import argparse
 import csv
 import os
@@ -24,10 +24,12 @@ def run(exe, args):
 
 def expect_error(exe, args, text, what):
     p = run(exe, args)
-    out = p.stdout + p.stderr
-    check(p.returncode != 0 and text in out, f"{what}: exit {p.returncode}, message has {text!r}")
-    if text not in out:
-        print(out[-1500:])
+    lines = [l for l in p.stderr.splitlines() if l.strip()]
+    one = len(lines) == 1 and lines[0].startswith("delassus-fc: error: ")
+    check(p.returncode != 0 and one and text in lines[0],
+          f"{what}: exit {p.returncode}, one line 'delassus-fc: error: ...' with {text!r}")
+    if not one or text not in lines[0]:
+        print((p.stdout + p.stderr)[-1500:])
 
 
 def copy_problem(src, dst, edit):

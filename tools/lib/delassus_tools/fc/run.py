@@ -63,8 +63,12 @@ def parse_monitor(text):
 
 
 def petsc_error_message(stderr):
-    """The message of a PETSc error report: after the '--- Error Message ---' line PETSc prints
-    the error class (e.g. 'Floating point exception'), then the message itself."""
+    """The cause of a failed run: delassus-fc's one line 'delassus-fc: error: <cause>', or from a
+    PETSc traceback (-delassus_traceback) the lines after '--- Error Message ---': the error
+    class (e.g. 'Floating point exception'), then the message itself."""
+    for l in stderr.splitlines():
+        if l.startswith("delassus-fc: error: "):
+            return l[len("delassus-fc: error: "):].strip()
     lines = [re.sub(r"^\[\d+\]PETSC ERROR: ", "", l).strip() for l in stderr.splitlines() if "PETSC ERROR:" in l]
     for k, l in enumerate(lines):
         if "Error Message" in l and k + 1 < len(lines):
