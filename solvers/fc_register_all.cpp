@@ -10,6 +10,7 @@ std::unique_ptr<FCSolver> FCCreate_apgd(MPI_Comm comm);
 std::unique_ptr<FCSolver> FCCreate_newton_ac(MPI_Comm comm);
 std::unique_ptr<FCSolver> FCCreate_newton_fb(MPI_Comm comm);
 std::unique_ptr<FCSolver> FCCreate_fallback(MPI_Comm comm);
+std::unique_ptr<FCSolver> FCCreate_admm(MPI_Comm comm);
 
 PetscErrorCode FCRegisterAll() {
   static bool done = false;
@@ -23,6 +24,7 @@ PetscErrorCode FCRegisterAll() {
   PetscCall(FCRegister("newton_ac", FCCreate_newton_ac));
   PetscCall(FCRegister("newton_fb", FCCreate_newton_fb));
   PetscCall(FCRegister("fallback", FCCreate_fallback));
+  PetscCall(FCRegister("admm", FCCreate_admm));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

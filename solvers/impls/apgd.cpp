@@ -21,6 +21,7 @@
 // Every operation is a PETSc Vec/Mat operation or per contact, so it runs on MATMPIBAIJ.
 #include "solvers/fc.hpp"
 #include "solvers/fc_cone.hpp"
+#include "solvers/fc_vec.hpp"
 
 #include <cmath>
 
@@ -178,37 +179,11 @@ protected:
   }
 
 private:
-  PetscErrorCode projectCone(const FCProblem &p, Vec x) const {
-    PetscScalar *xa;
-    const PetscScalar *mua;
-    PetscInt n;
-    PetscFunctionBeginUser;
-    PetscCall(VecGetLocalSize(p.mu, &n));
-    PetscCall(VecGetArray(x, &xa));
-    PetscCall(VecGetArrayRead(p.mu, &mua));
-    for (PetscInt i = 0; i < n; i++) FCProjectCone(mua[i], xa + 3 * i);
-    PetscCall(VecRestoreArrayRead(p.mu, &mua));
-    PetscCall(VecRestoreArray(x, &xa));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }
+  PetscErrorCode projectCone(const FCProblem &p, Vec x) const { return FCProjectConeVec(p, x); }
 
   // qs = q + [s, 0, 0] per contact with s = mu‖u_T‖ (De Saxcé mode), or qs = q (s = 0).
   PetscErrorCode setShift(const FCProblem &p, Vec u, Vec qs) const {
-    PetscScalar *sa;
-    const PetscScalar *ua, *mua;
-    PetscInt n;
-    PetscFunctionBeginUser;
-    PetscCall(VecCopy(p.q, qs));
-    if (!desaxce_) PetscFunctionReturn(PETSC_SUCCESS);
-    PetscCall(VecGetLocalSize(p.mu, &n));
-    PetscCall(VecGetArray(qs, &sa));
-    PetscCall(VecGetArrayRead(u, &ua));
-    PetscCall(VecGetArrayRead(p.mu, &mua));
-    for (PetscInt i = 0; i < n; i++) sa[3 * i] += mua[i] * std::hypot(ua[3 * i + 1], ua[3 * i + 2]);
-    PetscCall(VecRestoreArrayRead(p.mu, &mua));
-    PetscCall(VecRestoreArrayRead(u, &ua));
-    PetscCall(VecRestoreArray(qs, &sa));
-    PetscFunctionReturn(PETSC_SUCCESS);
+    return desaxce_ ? FCDeSaxceShift(p, u, qs) : VecCopy(p.q, qs);
   }
 
   // Natural-map residual of the convexified problem with the shift in qs − q, scaled by the

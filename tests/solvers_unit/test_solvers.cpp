@@ -1,5 +1,5 @@
 // Every contact-wise / first-order solver (nsgs with each local solver, relaxation and
-// ordering; pjacobi; apgd in both modes) on small multi-contact problems built by hand, checked
+// ordering; pjacobi; apgd in both modes; admm direct and with CG) on small multi-contact problems built by hand, checked
 // with the tests' own dense residual and against closed-form impulses. Run on PETSC_COMM_WORLD,
 // so the same tests exercise MATMPIBAIJ under mpiexec -n 2 (see CMakeLists.txt).
 #include "solvers/fc.hpp"
@@ -54,7 +54,9 @@ std::vector<Config> GeneralConfigs() {
       {"nsgs_under", "nsgs", {{"nsgs_omega", "0.8"}}},
       {"nsgs_reverse_check5", "nsgs", {{"nsgs_order", "reverse"}, {"nsgs_check_every", "5"}}},
       {"pjacobi", "pjacobi", {}},
-      {"apgd", "apgd", {}}};
+      {"apgd", "apgd", {}},
+      {"admm", "admm", {}},
+      {"admm_cg", "admm", {{"admm_ksp_type", "cg"}, {"admm_pc_type", "pbjacobi"}, {"admm_ksp_rtol", "1e-15"}}}};
   // Over-relaxation is for the pure Gauss–Seidel of one rank: with the Jacobi coupling between
   // ranks it diverges on these small, tightly coupled problems.
   if (size == 1)
@@ -167,7 +169,7 @@ TEST(Solvers, NeverSilentNaN) {
   DenseProblem d = TwoSpheresOnPlane(0.3, 1e-3);
   d.q(0) = std::nan("");
   for (const Config &c : {Config{"nsgs", "nsgs", {}}, Config{"pjacobi", "pjacobi", {}},
-                          Config{"apgd", "apgd", {}}}) {
+                          Config{"apgd", "apgd", {}}, Config{"admm", "admm", {}}}) {
     Outcome o;
     ASSERT_EQ(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr), 0);
     const PetscErrorCode ierr = RunSolver(PETSC_COMM_WORLD, d, c, 1e-10, &o);
