@@ -122,6 +122,8 @@ PetscErrorCode Decomposition::distribute(World *w) {
              " spheres on different ranks; every rank must build the same one",
              nmin, nmax);
   ntotal_ = nowned_ = n;
+  rmin_ = n ? w->s.radius.minCoeff() : 0;
+  rmax_ = n ? w->s.radius.maxCoeff() : 0;
   gid_.resize(n);
   std::iota(gid_.begin(), gid_.end(), 0);
   PetscCall(exchange(w, true));

@@ -41,6 +41,10 @@ public:
   bool withinReach(double y, PetscMPIInt r) const;
   PetscInt owned() const { return nowned_; }
   PetscInt total() const { return ntotal_; }
+  // Radii over all ranks: the alert distance and the detection reach depend on them.
+  double rmin() const { return rmin_; }
+  double rmax() const { return rmax_; }
+  double reach() const { return reach_; }
   PetscInt globalId(PetscInt b) const { return gid_[b]; } // of local sphere b
   // Global body id of local body b (sphere, plane or piston of w).
   PetscInt globalBody(const World &w, PetscInt b) const;
@@ -55,7 +59,7 @@ private:
 
   MPI_Comm comm_ = MPI_COMM_NULL;
   PetscMPIInt rank_ = 0, size_ = 1;
-  double y_lo_ = 0, ly_ = 1, reach_ = 0;
+  double y_lo_ = 0, ly_ = 1, reach_ = 0, rmin_ = 0, rmax_ = 0;
   bool periodic_ = false;
   PetscInt ntotal_ = 0, nowned_ = 0;
   std::vector<PetscInt> gid_;

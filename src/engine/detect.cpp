@@ -8,6 +8,17 @@ namespace delassus {
 
 namespace {
 
+// Global ids of a decomposed world's spheres (its own first, then ghosts, each ascending):
+// contacts are oriented, ordered and keyed by them, and kept by the owner of their lower sphere.
+// Without a decomposition the ids are the local indices and every contact is kept.
+struct BodyIds {
+  const Decomposition *dec = nullptr;
+  PetscInt n = 0; // spheres in the undecomposed world: planes and the piston come after them
+  PetscInt of(PetscInt b) const { return dec ? dec->globalId(b) : b; }
+  bool owns(PetscInt b) const { return !dec || b < dec->owned(); }
+  uint64_t key(PetscInt a, PetscInt gb) const { return (uint64_t)of(a) << 32 | (uint64_t)gb; }
+};
+
 // Cells of side >= reach = 2 R_max + alert, numbered with x fastest, so that the cells
 // ix-1..ix+1 of one (y, z) row hold one contiguous range of entries. In a periodic y the cells
 // tile [y_lo, y_hi) exactly and positions are stored wrapped into it.
@@ -76,7 +87,9 @@ CellGrid BuildCells(const World &w, double reach, DetectWork *wk) {
 // in the 3 x 3 x 3 cells around its own (the rows before it in cell order cost nothing). The
 // stencil is symmetric, so the pair is found from whichever of the two comes first.
 // MinImage: fewer than 3 periodic rows, each visited once, distances by the minimum image.
-template <bool MinImage> void SpherePairs(const CellGrid &g, double alert, DetectWork *wk) {
+// Pairs are oriented and kept by global id (ids.gid, see BodyIds): lo has the lower one and is
+// owned by this rank.
+template <bool MinImage> void SpherePairs(const CellGrid &g, double alert, const BodyIds &ids, DetectWork *wk) {
   const PetscInt *start = wk->start.data();
   const Eigen::Vector4d *p = wk->p.data();
   wk->pairs.clear();
@@ -131,7 +144,9 @@ template <bool MinImage> void SpherePairs(const CellGrid &g, double alert, Detec
             const double dist = d.norm(), gap = dist - pa.w() - p[e].w();
             if (gap >= alert || dist == 0) continue;
             const PetscInt a = wk->body[ea], b = wk->body[e];
-            if (a < b) wk->pairs.push_back({a, b, d, dist, gap});
+            const bool a_lo = ids.of(a) < ids.of(b);
+            if (!ids.owns(a_lo ? a : b)) continue; // another rank's contact
+            if (a_lo) wk->pairs.push_back({a, b, d, dist, gap});
             else wk->pairs.push_back({b, a, -d, dist, gap});
           }
         }
@@ -160,12 +175,17 @@ void WarmStart(const Contacts &old, Contacts *c) {
 
 // For each sphere a: its spheres b > a, then the planes, then the piston. That order does not
 // depend on the cell grid, and it makes the warm start a merge of two sorted lists.
-PetscErrorCode DetectContacts(World *w, DetectWork *wk) {
+PetscErrorCode DetectContacts(World *w, DetectWork *wk, const Decomposition *dec) {
   PetscFunctionBeginUser;
   const Spheres &s = w->s;
   const PetscInt n = s.size();
-  const double rmin = n ? s.radius.minCoeff() : 0, rmax = n ? s.radius.maxCoeff() : 0;
+  const BodyIds ids{dec, dec ? dec->total() : n};
+  const double rmin = dec ? dec->rmin() : n ? s.radius.minCoeff() : 0;
+  const double rmax = dec ? dec->rmax() : n ? s.radius.maxCoeff() : 0;
   const double alert = w->par.alert * rmin;
+  PetscCheck(!dec || 2 * rmax + alert <= dec->reach(), PETSC_COMM_SELF, PETSC_ERR_ARG_WRONGSTATE,
+             "detection: its reach %g (2 R_max + alert distance) exceeds the %g the decomposition's ghosts cover",
+             2 * rmax + alert, dec->reach());
 
   std::swap(wk->previous, w->c);
   Contacts &c = w->c;
@@ -173,8 +193,8 @@ PetscErrorCode DetectContacts(World *w, DetectWork *wk) {
   c.reserve(wk->previous.size() + wk->previous.size() / 8 + 64);
   if (n > 0) {
     const CellGrid g = BuildCells(*w, 2 * rmax + alert, wk);
-    if (g.L > 0 && g.ny < 3) SpherePairs<true>(g, alert, wk);
-    else SpherePairs<false>(g, alert, wk);
+    if (g.L > 0 && g.ny < 3) SpherePairs<true>(g, alert, ids, wk);
+    else SpherePairs<false>(g, alert, ids, wk);
     // Pairs by lower sphere (counting sort), ascending higher sphere inside each.
     const std::vector<DetectWork::Pair> &pairs = wk->pairs;
     wk->first.assign(n + 1, 0);
@@ -187,22 +207,25 @@ PetscErrorCode DetectContacts(World *w, DetectWork *wk) {
       PetscInt *o = wk->order.data() + wk->first[a];
       const PetscInt m = wk->first[a + 1] - wk->first[a];
       for (PetscInt x = 1; x < m; x++) // insertion sort: a sphere has a handful of neighbours
-        for (PetscInt y = x; y > 0 && pairs[o[y - 1]].hi > pairs[o[y]].hi; y--) std::swap(o[y - 1], o[y]);
+        for (PetscInt y = x; y > 0 && ids.of(pairs[o[y - 1]].hi) > ids.of(pairs[o[y]].hi); y--) std::swap(o[y - 1], o[y]);
       for (PetscInt x = 0; x < m; x++) {
         const DetectWork::Pair &q = pairs[o[x]];
         // j is a mobile sphere whenever one of the two is.
         if (s.kind[q.hi] == BodyKind::mobile) c.push(a, q.hi, q.d / q.dist, q.gap, w->mu_spheres);
         else c.push(q.hi, a, -q.d / q.dist, q.gap, w->mu_spheres);
+        if (dec) c.key.back() = ids.key(a, ids.of(q.hi));
       }
-      if (s.kind[a] != BodyKind::mobile) continue;
+      if (s.kind[a] != BodyKind::mobile || !ids.owns(a)) continue;
       for (size_t k = 0; k < w->planes.size(); k++) {
         const Plane &p = w->planes[k];
         const double g = (s.x.col(a) - p.point).dot(p.normal) - s.radius(a);
         if (g < alert) c.push(w->planeId((PetscInt)k), a, p.normal, g, p.mu);
+        if (g < alert && dec) c.key.back() = ids.key(a, ids.n + (PetscInt)k);
       }
       if (w->piston.active) {
         const double g = w->piston.z - s.x(2, a) - s.radius(a);
         if (g < alert) c.push(w->pistonId(), a, -Vec3::UnitZ(), g, 0.0);
+        if (g < alert && dec) c.key.back() = ids.key(a, ids.n + (PetscInt)w->planes.size());
       }
     }
   }
@@ -210,9 +233,9 @@ PetscErrorCode DetectContacts(World *w, DetectWork *wk) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode DetectContacts(World *w) {
+PetscErrorCode DetectContacts(World *w, const Decomposition *dec) {
   DetectWork wk;
-  return DetectContacts(w, &wk);
+  return DetectContacts(w, &wk, dec);
 }
 
 PetscErrorCode CheckInitialOverlaps(const World &w) {

@@ -2,6 +2,7 @@
 // for planes and the piston. Keeps last step's impulses by persistent contact id.
 #pragma once
 
+#include "engine/decomp.hpp"
 #include "engine/world.hpp"
 
 namespace delassus {
@@ -25,10 +26,13 @@ struct DetectWork {
 };
 
 // Rebuilds w->c; impulses of contacts that existed last step are carried over (world frame).
-// Contacts come out in ascending key order (lower body, then higher body).
-PetscErrorCode DetectContacts(World *w, DetectWork *work);
+// Contacts come out in ascending key order (lower body, then higher body). With a
+// decomposition, w is one rank's part (its spheres, then ghosts): bodies are ordered and keyed
+// by global id and the rank keeps the contacts of its own spheres (those whose lower sphere it
+// owns), the same contacts one rank finds for them in the whole world.
+PetscErrorCode DetectContacts(World *w, DetectWork *work, const Decomposition *dec = nullptr);
 // The same with buffers of its own (allocates every call).
-PetscErrorCode DetectContacts(World *w);
+PetscErrorCode DetectContacts(World *w, const Decomposition *dec = nullptr);
 
 // Errors, naming both bodies, when two bodies overlap by more than overlap_tol * R_min.
 PetscErrorCode CheckInitialOverlaps(const World &w);

@@ -1,9 +1,11 @@
 // Decomposition over the ranks of PETSC_COMM_WORLD, checked against every rank's replicated
 // copy of the whole world: who owns what, which ghosts each rank holds, what they carry.
 #include "engine/decomp.hpp"
+#include "engine/detect.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <set>
@@ -207,4 +209,80 @@ TEST(Decomposition, CrossingSpheresKeepContactsAndImpulses) {
   EXPECT_EQ(N, dec.total());
   MPI_Allreduce(owned0.data(), visited.data(), Size(), MPI_INT, MPI_SUM, PETSC_COMM_WORLD);
   for (int r = 0; r < Size(); r++) EXPECT_EQ(visited[r], 1) << "sphere 0 never owned by rank " << r;
+}
+
+namespace {
+
+Vec3 ImpulseOf(uint64_t key) { return Vec3((double)(key % 97), (double)(key % 13) - 6, 1.0 + (double)(key >> 32)); }
+
+// Every rank's contacts are those of the one-rank detection of the whole world whose lower
+// sphere it owns (same bodies, orientation, frame to rounding, impulse exactly), and together
+// the ranks hold each contact once.
+void ExpectContactsOfOneRank(const Decomposition &dec, const World &w, const Contacts &ref, const char *when) {
+  PetscInt mine = 0, all = 0;
+  for (PetscInt k = 0; k < w.c.size(); k++) {
+    const PetscInt gi = dec.globalBody(w, w.c.i[k]), gj = dec.globalBody(w, w.c.j[k]);
+    const uint64_t key = (uint64_t)std::min(gi, gj) << 32 | (uint64_t)std::max(gi, gj);
+    EXPECT_EQ(w.c.key[k], key) << when;
+    if (k > 0) {
+      EXPECT_LT(w.c.key[k - 1], key) << when << ": contacts in ascending key order";
+    }
+    EXPECT_LT(dec.localBody(w, std::min(gi, gj)), dec.owned()) << when << ": kept by the lower sphere's owner";
+    const auto it = std::lower_bound(ref.key.begin(), ref.key.end(), key);
+    if (it == ref.key.end() || *it != key) {
+      ADD_FAILURE() << when << ": contact " << gi << "-" << gj << " not found on one rank";
+      continue;
+    }
+    const PetscInt m = (PetscInt)(it - ref.key.begin());
+    EXPECT_EQ(ref.i[m], gi) << when;
+    EXPECT_EQ(ref.j[m], gj) << when;
+    EXPECT_LT((w.c.n.col(k) - ref.n.col(m)).norm(), 1e-14) << when;
+    EXPECT_LT((w.c.t1.col(k) - ref.t1.col(m)).norm(), 1e-14) << when;
+    EXPECT_NEAR(w.c.gap[k], ref.gap[m], 1e-18) << when;
+    EXPECT_EQ(w.c.mu[k], ref.mu[m]) << when;
+    EXPECT_EQ(w.c.r_world.col(k), ref.r_world.col(m)) << when << ": impulse of " << gi << "-" << gj;
+    mine++;
+  }
+  MPI_Allreduce(&mine, &all, 1, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD);
+  EXPECT_EQ(all, ref.size()) << when << ": contacts over all ranks";
+}
+
+} // namespace
+
+// A dense random world with a floor and the piston: detection on the decomposed world against
+// the one-rank detection of the whole one, then again after moves across the slab faces and the
+// periodic boundary, with last step's impulses carried over by both.
+TEST(Decomposition, DetectionEqualsOneRankAndKeepsWarmStart) {
+  World global = RandomWorld(400, 3);
+  Plane floor;
+  floor.name = "floor";
+  floor.mu = 0.4;
+  global.planes.push_back(floor);
+  global.piston.active = true;
+  global.piston.z = 9.5e-3;
+  global.mu_spheres = 0.2;
+  global.numberDofs();
+  World w = global;
+  Decomposition dec;
+  ASSERT_EQ(dec.setUp(PETSC_COMM_WORLD, w.par, kReach), 0);
+  ASSERT_EQ(dec.distribute(&w), 0);
+  ASSERT_EQ(DetectContacts(&global), 0);
+  ASSERT_EQ(DetectContacts(&w, &dec), 0);
+  ASSERT_GT(global.c.size(), 500);
+  ExpectContactsOfOneRank(dec, w, global.c, "first detection");
+  std::mt19937 gen(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (int round = 0; round < 3; round++) {
+    for (PetscInt k = 0; k < global.c.size(); k++) global.c.r_world.col(k) = ImpulseOf(global.c.key[k]) * (round + 1);
+    for (PetscInt k = 0; k < w.c.size(); k++) w.c.r_world.col(k) = ImpulseOf(w.c.key[k]) * (round + 1);
+    for (PetscInt g = 0; g < global.s.size(); g++) {
+      global.s.x(1, g) = Wrap(global.s.x(1, g) + 0.5e-3 * u(gen));
+      global.s.x(2, g) += 0.1e-3 * u(gen);
+    }
+    for (PetscInt b = 0; b < dec.owned(); b++) w.s.x.col(b) = global.s.x.col(dec.globalId(b));
+    ASSERT_EQ(dec.migrate(&w), 0);
+    ASSERT_EQ(DetectContacts(&global), 0);
+    ASSERT_EQ(DetectContacts(&w, &dec), 0);
+    ExpectContactsOfOneRank(dec, w, global.c, ("after move " + std::to_string(round)).c_str());
+  }
 }
