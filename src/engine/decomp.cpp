@@ -259,4 +259,14 @@ PetscErrorCode Decomposition::refreshGhosts(World *w) const {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+PetscErrorCode Decomposition::addGhostsToOwners(Points *p) const {
+  PetscFunctionBeginUser;
+  PetscCheck(p->cols() == (Eigen::Index)gid_.size(), PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+             "decomposition: %td columns for %zu local spheres", (ptrdiff_t)p->cols(), gid_.size());
+  PetscCall(PetscSFReduceBegin(ghost_sf_, vec3_, p->data(), p->data(), MPI_SUM));
+  PetscCall(PetscSFReduceEnd(ghost_sf_, vec3_, p->data(), p->data(), MPI_SUM));
+  p->rightCols(p->cols() - nowned_).setZero();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 } // namespace delassus

@@ -35,6 +35,10 @@ public:
   PetscErrorCode migrate(World *w);
   // Ghost copies take their owners' x, v and w.
   PetscErrorCode refreshGhosts(World *w) const;
+  // p (3 per local sphere) holds, in ghost columns, contributions to other ranks' spheres (the
+  // velocity changes from the contacts this rank owns): adds them into the owners' columns and
+  // zeroes the ghost columns. Sums over ranks in the order PETSc reduces them.
+  PetscErrorCode addGhostsToOwners(Points *p) const;
 
   PetscMPIInt slabOf(double y) const;
   // Whether y lies within reach of slab r (minimum image in a periodic direction).

@@ -144,6 +144,29 @@ TEST(Decomposition, OwnersAndGhostsEqualBruteForceThroughMigrations) {
   }
 }
 
+// Contributions held in ghost columns arrive at their owners, summed over every rank holding a
+// copy (the owner's own included); the ghost columns are left zero.
+TEST(Decomposition, GhostContributionsSumAtOwners) {
+  World global = RandomWorld(300, 9), w = global;
+  Decomposition dec;
+  ASSERT_EQ(dec.setUp(PETSC_COMM_WORLD, w.par, kReach), 0);
+  ASSERT_EQ(dec.distribute(&w), 0);
+  Points p(3, w.s.size());
+  for (PetscInt b = 0; b < w.s.size(); b++) p.col(b) = Vec3((double)dec.globalId(b), 1, Rank() + 1);
+  ASSERT_EQ(dec.addGhostsToOwners(&p), 0);
+  for (PetscInt b = 0; b < w.s.size(); b++) {
+    const PetscInt g = dec.globalId(b);
+    if (b >= dec.owned()) {
+      EXPECT_EQ(p.col(b), Vec3::Zero().eval()) << "ghost of sphere " << g;
+      continue;
+    }
+    double copies = 0, ranks = 0; // the holders of sphere g: its owner and the ranks within reach
+    for (int r = 0; r < Size(); r++)
+      if (r == BruteSlab(global.s.x(1, g)) || BruteDistance(global.s.x(1, g), r) < kReach) copies++, ranks += r + 1;
+    EXPECT_EQ(p.col(b), Vec3(g * copies, copies, ranks)) << "sphere " << g;
+  }
+}
+
 // A cluster (spheres 0, 1, 2 touching in a row along y, sphere 0 on a plane) carried once round
 // the periodic cell: after every step its contacts sit once, on the rank owning their lower
 // sphere, on the right columns, with their frame, gap and impulse.
