@@ -57,8 +57,18 @@ target_include_directories(delassus_solvers PRIVATE ${HDF5_INCLUDE_DIRS}) # pets
 target_link_libraries(delassus_solvers PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen)
 target_link_libraries(delassus_solvers PRIVATE delassus_fclib)
 
+# The commit and build type (app/build_info.hpp, generated at every build, for the run file's
+# provenance and delassus-fc -fc_list_types).
+set(DELASSUS_GENERATED ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(delassus_build_info
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${DELASSUS_GENERATED}/app/build_info.hpp
+                          -DBUILD_TYPE=${CMAKE_BUILD_TYPE} -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+                  BYPRODUCTS ${DELASSUS_GENERATED}/app/build_info.hpp VERBATIM)
+
 # The program frame: PetscInitialize, one-line errors, case files, the unused-option check.
 delassus_library(delassus_app ${CMAKE_SOURCE_DIR}/src/app/*.cpp)
+add_dependencies(delassus_app delassus_build_info)
+target_include_directories(delassus_app PUBLIC ${DELASSUS_GENERATED})
 target_link_libraries(delassus_app PUBLIC PkgConfig::PETSC MPI::MPI_CXX PkgConfig::YAML)
 
 # The engine: world, contact detection, assembly of W and q, the time step.

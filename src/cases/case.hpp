@@ -48,6 +48,8 @@ public:
   // A short word for progress lines (the stage), and whether the case ends the run itself
   // (then -run_steps/-run_t_end are optional limits).
   virtual std::string status() const { return {}; }
+  // The stage's name alone (the run file records solver settings per stage); empty: one stage.
+  virtual std::string stage() const { return {}; }
   // Solver -fc_atol for the coming step when > 0 (a stage that must come to rest may need a
   // tighter one than the rest of the run); 0 keeps -fc_atol.
   virtual PetscReal solverAtol() const { return 0; }

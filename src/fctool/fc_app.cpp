@@ -6,6 +6,7 @@
 #include "fctool/fc_args.hpp"
 #include "fctool/fc_json.hpp"
 #include "solvers/fclib/fclib_io.hpp"
+#include "app/build_info.hpp"
 #include "app/program.hpp"
 
 #include <cstdio>
@@ -68,7 +69,7 @@ PetscErrorCode AppOptionsRead(AppOptions *o) {
                              &o->json, nullptr));
   PetscCall(PetscOptionsBool("-evaluate_only", "Do not solve: report the residual of the start r", "delassus-fc",
                              o->evaluate_only, &o->evaluate_only, nullptr));
-  PetscCall(PetscOptionsBool("-list_types", "Print the registered solver types (JSON) and exit", "delassus-fc",
+  PetscCall(PetscOptionsBool("-list_types", "Print the registered solver types and the commit (JSON) and exit", "delassus-fc",
                              o->list_types, &o->list_types, nullptr));
   PetscOptionsEnd();
   o->guess = (GuessKind)ig;
@@ -159,7 +160,8 @@ PetscErrorCode RunDelassusFC() {
   if (o.list_types) {
     std::string list;
     for (const std::string &t : FCRegisteredTypes()) list += (list.empty() ? "" : ", ") + JsonQuote(t);
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "{\"types\": [%s]}\n", list.c_str()));
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "{\"types\": [%s], \"commit\": %s, \"build_type\": %s}\n",
+                          list.c_str(), JsonQuote(DELASSUS_GIT_COMMIT).c_str(), JsonQuote(DELASSUS_BUILD_TYPE).c_str()));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
   std::unique_ptr<FCSolver> solver;

@@ -1,11 +1,13 @@
 #include "run/run.hpp"
 
+#include "app/build_info.hpp"
 #include "app/program.hpp"
 
 #include "cases/case.hpp"
 #include "io/checkpoint.hpp"
 #include "io/fc_dump.hpp"
 #include "io/output.hpp"
+#include "io/provenance.hpp"
 #include "engine/step.hpp"
 
 #include <cmath>
@@ -197,6 +199,8 @@ PetscErrorCode RunMain() {
     PetscCall(out.open());
     PetscCall(out.snapshot(w, 0, true));
   }
+  Provenance prov; // this run's record in the file, appended after those of the runs it continues
+  PetscCall(prov.begin(out.file(), {DELASSUS_GIT_COMMIT, DELASSUS_BUILD_TYPE}));
   // A first checkpoint, so that a run killed before its first -checkpoint_every can restart
   // too (and a branch restarted from another directory is restartable from its own).
   if (cc.enabled && (!cc.restart || cc.restart_dir != cc.dir)) PetscCall(CheckpointSave(&cc, w, &out, *cs));
@@ -216,6 +220,7 @@ PetscErrorCode RunMain() {
     if (stop) break;
     const PetscReal case_atol = cs->solverAtol(), atol = case_atol > 0 ? case_atol : fc_atol;
     if (atol != st.solver().atol()) st.solver().setAtol(atol);
+    PetscCall(prov.observe(w.step + 1, w.t, cs->stage(), w.par.dt, st.solver()));
     PetscCall(st.step(&rec));
     PetscCall(PetscLogEventBegin(Stepper::ev_measure, 0, 0, 0, 0));
     PetscCall(cs->afterStep(w, st, &rec, &out));

@@ -6,6 +6,7 @@ Siconos README and a hand-computed performance profile."""
 import argparse
 import csv
 import os
+import re
 import shutil
 import subprocess
 
@@ -76,6 +77,10 @@ def study_tools(a):
     it_direct = {os.path.splitext(os.path.basename(j["file"]))[0]: j["iterations"] for j in direct}
     with open(prefix + ".md") as f:
         md = f.read()
+    with open(os.path.join(os.environ["DELASSUS_BINARY_DIR"], "generated", "app", "build_info.hpp")) as f:
+        commit = re.search(r'DELASSUS_GIT_COMMIT "(.*)"', f.read()).group(1)
+    check(f"delassus-fc at commit `{commit}`" in md and "nsgs-reverse = `nsgs -fc_nsgs_order reverse`" in md,
+          f"the report names delassus-fc's commit {commit} and each solver")
     header, rows = markdown_rows(md, "Iterations")
     check(header[:4] == ["problem", "contacts", "nsgs", "nsgs-reverse"] and "Siconos NSGS" in header,
           f"Markdown header {header}")

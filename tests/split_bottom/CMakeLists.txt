@@ -17,3 +17,7 @@ set_tests_properties(split_bottom.shear PROPERTIES FIXTURES_SETUP sb_sheared)
 delassus_test(NAME split_bottom.analyze COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_analyze.py
               LABELS system TIMEOUT 240)
 set_tests_properties(split_bottom.analyze PROPERTIES FIXTURES_REQUIRED sb_sheared)
+# The provenance records of the sheared cell (two runs: preparation, shear), read by h5dump -a.
+delassus_test(NAME split_bottom.provenance COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_provenance.py
+              LABELS system TIMEOUT 120)
+set_tests_properties(split_bottom.provenance PROPERTIES FIXTURES_REQUIRED sb_sheared)

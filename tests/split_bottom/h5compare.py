@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """Bit-for-bit comparison of two delassus run files: every dataset and attribute except the
-wall-clock series /timeseries/seconds_*. Usage: h5compare.py A.h5 B.h5 (exit 1 on a difference)."""
+wall-clock series /timeseries/seconds_* and the provenance records /provenance/*.
+Usage: h5compare.py A.h5 B.h5 (exit 1 on a difference)."""
 import sys
 
 import h5py
@@ -18,7 +19,9 @@ def items(f):
 
 
 def skipped(name):
-    return name.startswith("timeseries/seconds_")
+    # Wall-clock series, and /provenance: how each run was made (a restarted file has a record
+    # per run, options with -checkpoint_restart, perhaps another commit); the data is compared.
+    return name.startswith("timeseries/seconds_") or name == "provenance" or name.startswith("provenance/")
 
 
 def compare(pa, pb):

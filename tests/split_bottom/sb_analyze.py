@@ -3,10 +3,12 @@
 synthetic file. Its numbers against the run file read independently here: the cell's dimensions
 and load from /fields' attributes, every window used with its lambda range, the packing fraction
 of the coarse mass field against the simulator's own (/timeseries/packing_fraction, a geometric
-count), sigma_zz against the piston pressure and W_top within the cell."""
+count), sigma_zz against the piston pressure, W_top within the cell, and the commit and
+solver of the runs that made it in the report."""
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 
@@ -15,7 +17,7 @@ import numpy as np
 
 import harness
 from harness import check
-from sbtest import SRC, WORK
+from sbtest import BIN, SRC, WORK
 
 
 class AnalyzeShearedCell(harness.TestCase):
@@ -50,7 +52,14 @@ class AnalyzeShearedCell(harness.TestCase):
         wt = r["top"]["W_top"]
         check(0 < wt < par["lx"] / 2, f"W_top {wt:.3f} R_max inside the half cell")
         with open(os.path.join(out, "report.md")) as f:
-            check(run in f.read(), "report.md names the run file")
+            report = f.read()
+        check(run in report, "report.md names the run file")
+        with open(os.path.join(BIN, "generated", "app", "build_info.hpp")) as f:
+            commit = re.search(r'DELASSUS_GIT_COMMIT "(.*)"', f.read()).group(1)
+        made = [l for l in report.splitlines() if l.startswith("- run_")]
+        check(len(made) == 2 and all(f"commit `{commit}`" in l and "nsgs rtol 1e-05" in l for l in made),
+              f"report.md: made by two runs (preparation, shear) at commit {commit} with nsgs: {made}")
+        check(f"commit {commit}, solver nsgs" in p.stdout, "sb-analyze prints the commit and solver")
 
 
 if __name__ == "__main__":

@@ -192,6 +192,7 @@ public:
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
+  std::string stage() const override { return StageName(stage_); }
   std::string status() const override {
     switch (stage_) {
     case compress:

@@ -89,3 +89,10 @@ def run(exe, files, options, ranks=1, mpiexec="mpiexec", timeout=None, check=Tru
     if check and p.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}):\n{p.stdout}\n{p.stderr}")
     return parse_json_lines(p.stdout), p.stdout, p.stderr, p.returncode
+
+
+def build_of(exe):
+    """The commit and build type delassus-fc was built from (its -fc_list_types line)."""
+    _, out, _, _ = run(exe, [], ["-fc_list_types"], check=False)
+    js = [json.loads(l) for l in out.splitlines() if l.startswith("{")]
+    return (js[-1].get("commit", "?"), js[-1].get("build_type", "?")) if js else ("?", "?")

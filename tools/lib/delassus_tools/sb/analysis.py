@@ -94,7 +94,7 @@ def analyze_run(run, opts):
                for i in range(len(run.z)) if np.isfinite(prof["W"][i])]
     dev_all = prof["dev_max"][ok]
     numbers = dict(
-        path=run.path, label=run.label, complete=run.complete, notes=run.notes,
+        path=run.path, label=run.label, complete=run.complete, notes=run.notes, provenance=run.provenance,
         sigma_sign_flipped=run.sigma_sign_flipped,
         parameters=dict(lx=run.lx, ly=run.ly, H=run.H, H_source=run.H_source,
                         r_max_m=run.r_max, v_shear_m_per_s=run.v_shear,

@@ -84,6 +84,7 @@ class Run:
     notes: list = field(default_factory=list)
     H_source: str = "/fields attribute H"
     extra: dict = field(default_factory=dict)   # other numeric /fields attributes, as stored
+    provenance: list = field(default_factory=list)  # /provenance/run_k records (read_provenance)
 
 
 def _window_index(name):
@@ -115,6 +116,28 @@ def select_windows(names, spec):
             raise SBInputError(f"--windows: no window_{tok}; the file has "
                                f"{', '.join(str(k) for k in sorted(by_k))}")
         out.append(by_k[int(tok)])
+    return out
+
+
+def read_provenance(f):
+    """How the file was made: one dict per run record /provenance/run_k (the first run, then each
+    restart): commit, build type, options, and its stages (solver, tolerances, dt from a step on).
+    Empty for files written before schema_version 2."""
+    out = []
+    g = f.get("provenance")
+    if g is None:
+        return out
+    for name in sorted(g, key=lambda n: int(n.split("_")[1])):
+        r = g[name]
+        rec = {k: _decode(r.attrs[k]) for k in ("git_commit", "build_type", "options") if k in r.attrs}
+        rec["run"] = name
+        rec["stages"] = []
+        for s in sorted(r, key=lambda n: int(n.split("_")[1])):
+            a = r[s].attrs
+            rec["stages"].append({k: (_decode(a[k]) if isinstance(a[k], (bytes, str)) else a[k].item())
+                                  for k in ("stage", "step", "dt", "fc_type", "fc_rtol", "fc_atol", "fc_max_it")
+                                  if k in a})
+        out.append(rec)
     return out
 
 
@@ -190,12 +213,13 @@ def load_run(path, label=None, windows="all", allow_incomplete=False):
                 if isinstance(d, h5py.Dataset) and d.ndim == 1:
                     ts[k] = np.asarray(d[...], float)
         options = _decode(f["options"][()]) if "options" in f else ""
+        provenance = read_provenance(f)
         run = Run(path=path, label=label or default_label(path), options=options,
                   lx=a["lx"] / r, ly=a["ly"] / r, H=a["H"] / r, r_max=r, v_shear=vs,
                   gravity=bool(round(a["gravity"])), pressure=a["pressure"],
                   density=float(fg.attrs.get("density", np.nan)),
                   g=float(fg.attrs.get("g", 9.81)), x=x, z=z, windows=wins, timeseries=ts,
-                  complete=complete, notes=notes,
+                  complete=complete, notes=notes, provenance=provenance,
                   extra={k: float(v) for k, v in fg.attrs.items()
                          if k not in REQUIRED_ATTRS and np.ndim(v) == 0
                          and np.issubdtype(np.asarray(v).dtype, np.number)})

@@ -61,12 +61,26 @@ def _table(header, rows):
     return "\n".join(out)
 
 
+def _provenance_lines(prov):
+    """Commit and solver of each run that made the file (its /provenance records)."""
+    if not prov:
+        return ["Made by: not recorded (a file written before schema version 2).", ""]
+    L = ["Made by:", ""]
+    for r in prov:
+        st = "; ".join(f"{s.get('stage')} from step {s.get('step')}: {s.get('fc_type')} rtol {s.get('fc_rtol'):g} "
+                       f"atol {s.get('fc_atol'):g} max_it {s.get('fc_max_it')}, dt {s.get('dt'):g} s"
+                       for s in r["stages"])
+        L.append(f"- {r['run']}: commit `{r.get('git_commit', '?')}` ({r.get('build_type', '?')}); {st}")
+    return L + [""]
+
+
 def _run_section(num, figs):
     p, t, sz, st = num["parameters"], num["top"], num["sigma_zz"], num["stress"]
     o = num["orthogonal"]
     L = [f"## Run `{num['label']}`", "", f"File: `{num['path']}`; windows used: "
          f"{', '.join(num['windows_used'])} (λ = {_fmt(num['lambda_range'][0])} – "
          f"{_fmt(num['lambda_range'][1])}).", ""]
+    L += _provenance_lines(num.get("provenance", []))
     if not num["complete"]:
         L += ["**Warning: the file is not marked complete (`complete` != 1).**", ""]
     for n in num["notes"]:
