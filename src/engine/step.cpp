@@ -86,14 +86,11 @@ PetscErrorCode Stepper::assemble() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// 5. The frictional-contact problem, seen by the observers before and after.
+// 5. The frictional-contact problem. The observers see it before and after, outside the timed
+// stage (a shadow solver's time is not the step's).
 PetscErrorCode Stepper::solve(FCResult *res) {
-  World &w = *w_;
   PetscFunctionBeginUser;
-  asm_.fc.name = "step " + std::to_string(w.step);
-  for (StepObserver *o : observers_) PetscCall(o->beforeSolve(w.step + 1, asm_.fc, r_));
   PetscCall(solver_->solve(asm_.fc, r_, u_, res));
-  for (StepObserver *o : observers_) PetscCall(o->afterSolve(w.step + 1, asm_.fc, r_, u_, *res));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -209,9 +206,16 @@ PetscErrorCode Stepper::step(StepRecord *rec) {
   freeVelocities();
   PetscCall(Stage(ev_detect, &rec->seconds_detect, [&] { return DetectContacts(w_, &detect_); }));
   PetscCall(Stage(ev_assemble, &rec->seconds_assemble, [&] { return assemble(); }));
+  asm_.fc.name = "step " + std::to_string(w_->step);
+  double t_obs = MPI_Wtime();
+  for (StepObserver *o : observers_) PetscCall(o->beforeSolve(w_->step + 1, asm_.fc, r_));
+  t_obs = MPI_Wtime() - t_obs;
   PetscCall(Stage(ev_solve, &rec->seconds_solve, [&] { return solve(&res); }));
+  const double t_after = MPI_Wtime();
+  for (StepObserver *o : observers_) PetscCall(o->afterSolve(w_->step + 1, asm_.fc, r_, u_, res));
+  t_obs += MPI_Wtime() - t_after;
   PetscCall(Stage(ev_update, &rec->seconds_update, [&] { return update(); }));
-  rec->seconds_total = MPI_Wtime() - t0;
+  rec->seconds_total = MPI_Wtime() - t0 - t_obs;
   PetscCall(Stage(ev_measure, &seconds_measure, [&] { return measure(res, rec); }));
   PetscFunctionReturn(PETSC_SUCCESS);
 }

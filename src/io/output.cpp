@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 namespace delassus {
 
@@ -208,6 +209,12 @@ PetscErrorCode Output::snapshot(const World &w, double lambda, bool force) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+void Output::recordExtra(const std::string &name, double v) {
+  std::vector<double> &series = extra_[name];
+  if (series.size() < ts_.size()) series.resize(ts_.size(), std::numeric_limits<double>::quiet_NaN());
+  series.push_back(v);
+}
+
 PetscErrorCode Output::close() {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Stepper::ev_output, 0, 0, 0, 0));
@@ -248,7 +255,20 @@ PetscErrorCode Output::close() {
       for (size_t d = 0; d < 3 * nplanes_; d++) pf[k * 3 * nplanes_ + d] = ts_[k].plane_force[d];
     PetscCall(H5WriteDoubles(g, "plane_force", {m, (hsize_t)nplanes_, 3}, pf.data()));
   }
-  for (auto &[name, v] : extra_) PetscCall(H5WriteDoubles(g, name.c_str(), {v.size()}, v.data()));
+  for (auto &[name, v] : extra_) {
+    if (v.size() < m) v.resize(m, std::numeric_limits<double>::quiet_NaN());
+    // One group per path component (H5Lexists wants each parent to exist).
+    hid_t loc = g;
+    size_t at = 0;
+    for (size_t slash; (slash = name.find('/', at)) != std::string::npos; at = slash + 1) {
+      hid_t sub;
+      PetscCall(H5RequireGroup(loc, name.substr(at, slash - at).c_str(), &sub));
+      if (loc != g) H5Gclose(loc);
+      loc = sub;
+    }
+    PetscCall(H5WriteDoubles(loc, name.c_str() + at, {v.size()}, v.data()));
+    if (loc != g) H5Gclose(loc);
+  }
   H5Gclose(g);
   PetscCall(H5WriteAttrInt(file_, "complete", 1));
   PetscCheck(H5Fclose(file_) >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot close %s", part_.c_str());

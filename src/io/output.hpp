@@ -22,8 +22,11 @@ public:
   PetscErrorCode setFromOptions(const std::string &case_name);
   PetscErrorCode open();
   PetscErrorCode record(const StepRecord &rec);
-  // Extra per-step series (for example packing fraction), written under /timeseries.
-  void recordExtra(const std::string &name, double v) { extra_[name].push_back(v); }
+  // Extra per-step series (for example packing fraction), written under /timeseries; name may
+  // be a path ("shadow/apgd/residual": groups are created). The value of the step about to be
+  // record()ed; steps without one (before the series began, as in a restarted run, or after it
+  // stopped) hold NaN, so that every series lines up with /timeseries/step.
+  void recordExtra(const std::string &name, double v);
   PetscErrorCode snapshot(const World &w, double lambda, bool force = false);
   // Checkpoint: the series so far, the snapshot list and the bytes of the partial file
   // (flushed first). loadState replaces open() on restart: it rewrites the file from the saved

@@ -1,4 +1,5 @@
 #include "run/run.hpp"
+#include "run/shadow.hpp"
 
 #include "app/build_info.hpp"
 #include "app/program.hpp"
@@ -185,6 +186,9 @@ PetscErrorCode RunMain() {
   st.addObserver(&dump);
   Output out;
   PetscCall(out.setFromOptions(cname));
+  ShadowSolvers shadows; // -fc_shadow_types: other solvers on every step's problem, not fed back
+  PetscCall(shadows.setFromOptions(st.solver(), &out));
+  st.addObserver(&shadows);
   RunControl rc;
   PetscCall(RunControlFromOptions(&rc, cs->endsRun()));
   CheckpointControl cc;

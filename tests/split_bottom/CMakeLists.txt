@@ -7,7 +7,7 @@ set(sb_dir ${CMAKE_CURRENT_SOURCE_DIR})
 delassus_test(NAME split_bottom.prepare COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_prepare.py
               LABELS system TIMEOUT 300)
 set_tests_properties(split_bottom.prepare PROPERTIES FIXTURES_SETUP sb_prepared)
-foreach(t shear gravity restart)
+foreach(t shear gravity restart shadow)
   delassus_test(NAME split_bottom.${t} COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_${t}.py
                 LABELS system TIMEOUT 300)
   set_tests_properties(split_bottom.${t} PROPERTIES FIXTURES_REQUIRED sb_prepared)

@@ -30,5 +30,5 @@ def run(cwd, opts, expect_rc=0):
 
 def timeseries(path):
     with h5py.File(path, "r") as f:
-        return {k: np.asarray(v[...]) for k, v in f["timeseries"].items() if v.ndim == 1}
+        return {k: np.asarray(v[...]) for k, v in f["timeseries"].items() if isinstance(v, h5py.Dataset) and v.ndim == 1}
 
