@@ -6,7 +6,10 @@ entry per step of iterations, residual, reason and seconds. The nsgs shadow, the
 as the primary from the same warm start with the same tolerances, repeats the primary's
 iterations and residual exactly; the others report finite residuals within their tolerance
 wherever they report convergence."""
+import csv
 import os
+import subprocess
+import sys
 
 import h5py
 import numpy as np
@@ -14,7 +17,7 @@ import numpy as np
 from h5compare import compare
 import harness
 from harness import check
-from sbtest import PREP, TINY, WORK, run, timeseries
+from sbtest import PREP, SRC, TINY, WORK, run, timeseries
 
 SHADOWS = ["nsgs", "newton_ac", "apgd"]
 CONVERGED = (1, 2, 3)  # FCReason converged_rtol, converged_atol, converged_trivial (solvers/fc.hpp)
@@ -64,6 +67,25 @@ class Shadow(harness.TestCase):
                     check(np.array_equal(it, ts["fc_iterations"]) and np.array_equal(res, ts["fc_residual"]),
                           "nsgs shadow == primary nsgs: same iterations and residual every step")
             check(np.all(f["timeseries/shadow/newton_ac/iterations"][-25:] <= 5), "newton_ac: its own -fc_shadow_newton_ac_max_it 5")
+            ts_b_apgd = f["timeseries/shadow/apgd/iterations"][-25:]
+
+        # fc-compare reads the run file: one row per solver x step, the records as written.
+        out = f"{root}/cmp"
+        p = subprocess.run([sys.executable, os.path.join(SRC, "tools", "fc-compare"), "--run", b, "--out", out],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        check(p.returncode == 0, "fc-compare --run: exit 0" + ("" if p.returncode == 0 else ": " + p.stdout[-500:]))
+        if p.returncode == 0:
+            with open(out + ".csv") as fh:
+                rows = list(csv.DictReader(fh))
+            by = {}
+            for r in rows:
+                by.setdefault(r["solver"], []).append(r)
+            check(sorted(by) == sorted(["nsgs (primary)"] + SHADOWS) and all(len(v) == 25 for v in by.values()),
+                  f"fc-compare: 25 steps of {sorted(by)}")
+            check([int(r["iterations"]) for r in by.get("apgd", [])] == ts_b_apgd.astype(int).tolist(),
+                  "fc-compare: apgd's iterations as recorded")
+            with open(out + ".md") as fh:
+                check("| nsgs (primary) |" in fh.read(), "fc-compare: the summary table")
 
 
 if __name__ == "__main__":
