@@ -53,9 +53,10 @@ file(GLOB_RECURSE DELASSUS_SOLVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/
 list(FILTER DELASSUS_SOLVER_SOURCES EXCLUDE REGEX ".*/solvers/fclib/fclib_raw\\.cpp$")
 add_library(delassus_solvers ${DELASSUS_SOLVER_SOURCES})
 target_include_directories(delassus_solvers PUBLIC ${CMAKE_SOURCE_DIR})
-target_include_directories(delassus_solvers PRIVATE ${HDF5_INCLUDE_DIRS}) # petscviewerhdf5.h (fclib_io.cpp)
+target_include_directories(delassus_solvers PRIVATE ${HDF5_INCLUDE_DIRS}) # fclib_check.cpp reads HDF5 itself
+target_compile_definitions(delassus_solvers PRIVATE ${HDF5_DEFINITIONS})
 target_link_libraries(delassus_solvers PUBLIC PkgConfig::PETSC MPI::MPI_CXX Eigen3::Eigen)
-target_link_libraries(delassus_solvers PRIVATE delassus_fclib)
+target_link_libraries(delassus_solvers PRIVATE delassus_fclib ${HDF5_C_LIBRARIES})
 
 # The commit and build type (app/build_info.hpp, generated at every build, for the run file's
 # provenance and delassus-fc -fc_list_types).

@@ -5,6 +5,8 @@
 #include "fctool/fc_app.hpp"
 #include "fctool/fc_args.hpp"
 
+#include "app/program.hpp"
+
 static const char help[] =
     "delassus-fc: solve FCLIB local frictional-contact problems (u = W r + q, Coulomb/De Saxce).\n"
     "  delassus-fc -fc_file P.hdf5 [-fc_file Q.hdf5 ...] [-fc_type nsgs|...] [-fc_rtol 1e-8] [-fc_monitor]\n"

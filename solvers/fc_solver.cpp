@@ -59,8 +59,9 @@ PetscErrorCode FCSolver::setFromOptions(const char *prefix) {
   PetscCheck(rtol_ >= 0 && atol_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-%srtol and -%satol must be non-negative (got %g, %g)", prefix_.c_str(),
              prefix_.c_str(), (double)rtol_, (double)atol_);
-  PetscCheck(max_it_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
-             "-%smax_it must be non-negative (got %" PetscInt_FMT ")", prefix_.c_str(), max_it_);
+  // 0 iterations would return the start r unchanged every step: a run that never moves on.
+  PetscCheck(max_it_ >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-%smax_it must be at least 1 (got %" PetscInt_FMT ")", prefix_.c_str(), max_it_);
   if (view_) PetscCall(this->view(PETSC_VIEWER_STDOUT_(comm_)));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -97,7 +98,7 @@ PetscErrorCode FCSolver::solve(const FCProblem &p, Vec r, Vec u, FCResult *res) 
     PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
     res->residual = scaled;
     res->error = e;
-    if (std::isnan(scaled)) res->reason = FCReason::diverged_nan;
+    if (!std::isfinite(scaled)) res->reason = FCReason::diverged_nan; // Inf is no better than NaN
   }
   res->seconds = MPI_Wtime() - t_start_;
   PetscCall(PetscLogEventEnd(FC_Solve, 0, 0, 0, 0));

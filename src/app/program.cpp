@@ -1,6 +1,7 @@
 #include "app/program.hpp"
 
 #include "app/case_file.hpp"
+#include "app/option_errors.hpp"
 
 #include <cstdio>
 #include <cstdlib>
@@ -111,7 +112,7 @@ int RunProgram(int argc, char **argv, const char *help, PetscErrorCode (*body)()
     const char *text = nullptr;
     char *specific = nullptr;
     (void)PetscErrorMessage(ierr, &text, &specific);
-    const std::string msg = specific && specific[0] ? specific : (text ? text : "unknown error");
+    const std::string msg = ExplainOptionError(specific && specific[0] ? specific : (text ? text : "unknown error"));
     // An error all ranks raise ends the job normally, printed once. One raised by a single rank
     // ends it at once with that rank's message (MPI_Abort): the others would wait forever.
     // Ranks raising a collective error arrive within a moment of each other; allow for load.

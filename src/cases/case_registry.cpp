@@ -2,6 +2,7 @@
 
 #include "engine/detect.hpp"
 
+#include <cmath>
 #include <map>
 
 namespace delassus {
@@ -83,10 +84,20 @@ PetscErrorCode WorldSetFromOptions(World *w) {
   PetscCall(PetscOptionsRealArray("-y_range", "Periodic y interval y_lo,y_hi (m)", "World", yr, &ny, &fy));
   PetscCall(PetscOptionsReal("-overlap_tol", "Initial overlap allowed, fraction of the smaller radius", "World",
                              p.overlap_tol, &p.overlap_tol, nullptr));
+  PetscCall(PetscOptionsReal("-guard_fraction", "Largest displacement of a driven body (spheres, planes) in one step, in "
+                             "alert distances (0: no guard)", "World", p.guard_fraction, &p.guard_fraction, nullptr));
+  PetscCall(PetscOptionsReal("-guard_mobile_fraction", "Largest displacement of a mobile body (grains, piston) in one "
+                             "step, in alert distances (0: no guard)", "World", p.guard_mobile_fraction,
+                             &p.guard_mobile_fraction, nullptr));
   PetscOptionsEnd();
   PetscCheck(!fg || ng == 3, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ, "-world_gravity needs 3 numbers, got %" PetscInt_FMT, ng);
   PetscCheck(!fy || ny == 2, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ, "-world_y_range needs 2 numbers (y_lo,y_hi)");
   PetscCheck(p.dt > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_dt must be positive, got %g", p.dt);
+  PetscCheck(p.guard_fraction >= 0 && std::isfinite(p.guard_fraction) && p.guard_mobile_fraction >= 0 &&
+                 std::isfinite(p.guard_mobile_fraction),
+             PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-world_guard_fraction and -world_guard_mobile_fraction must be >= 0, got %g and %g", p.guard_fraction,
+             p.guard_mobile_fraction);
   PetscCheck(p.alert >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_alert must be >= 0, got %g", p.alert);
   PetscCheck(w->mu_spheres >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-world_mu must be >= 0, got %g",
              w->mu_spheres);

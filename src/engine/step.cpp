@@ -1,6 +1,7 @@
 #include "engine/step.hpp"
 
 #include "engine/detect.hpp"
+#include "engine/guard.hpp"
 
 #include <cmath>
 
@@ -197,12 +198,14 @@ PetscErrorCode Stage(PetscLogEvent ev, double *seconds, F &&f) {
 }
 } // namespace
 
-// The seven stages of DESIGN.md section 1, each timed and logged.
+// The seven stages of DESIGN.md section 1, each timed and logged; the guard stops a step
+// that would move a body past the alert distance before anything is detected.
 PetscErrorCode Stepper::step(StepRecord *rec) {
   PetscFunctionBeginUser;
   const double t0 = MPI_Wtime();
   FCResult res;
   double seconds_measure;
+  PetscCall(GuardStep(*w_));
   freeVelocities();
   PetscCall(Stage(ev_detect, &rec->seconds_detect, [&] { return DetectContacts(w_, &detect_); }));
   PetscCall(Stage(ev_assemble, &rec->seconds_assemble, [&] { return assemble(); }));

@@ -70,6 +70,9 @@ struct WorldParams {
   bool periodic_y = false;
   double y_lo = 0, y_hi = 1;
   double overlap_tol = 0.01; // initial overlap allowed, fraction of the smaller radius
+  // A step moves no driven body farther than guard_fraction x the alert distance, no mobile
+  // body (grains, the piston) farther than guard_mobile_fraction x (engine/guard.hpp).
+  double guard_fraction = 1.0, guard_mobile_fraction = 4.0;
 };
 
 struct World {

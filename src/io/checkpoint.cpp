@@ -1,5 +1,8 @@
 #include "io/checkpoint.hpp"
 
+#include "io/crash_point.hpp"
+#include "io/write_error.hpp"
+
 #include <cerrno>
 #include <cstdio>
 #include <fcntl.h>
@@ -11,7 +14,7 @@ namespace delassus {
 namespace {
 
 constexpr char kMagic[8] = {'D', 'L', 'S', 'S', 'C', 'K', 'P', 'T'};
-constexpr uint32_t kVersion = 2; // 2: FNV-1a offset basis corrected
+constexpr uint32_t kVersion = 3; // 2: FNV-1a offset basis corrected; 3: the header inside the checksum
 
 struct Header {
   char magic[8];
@@ -25,6 +28,24 @@ struct Header {
 };
 static_assert(sizeof(Header) == 56);
 
+// Over the header (its checksum field zero) and the payload: a flipped bit in the sequence
+// number must not make the older slot look newer.
+uint64_t SlotChecksum(Header h, const std::vector<char> &payload) {
+  h.checksum = 0;
+  return Fnv1a64(payload.data(), payload.size(), Fnv1a64(&h, sizeof h));
+}
+
+// The slot's temporary file until it is renamed into place: removed on every error path.
+struct TmpFile {
+  std::string path;
+  int fd = -1;
+  bool keep = false;
+  ~TmpFile() {
+    if (fd >= 0) ::close(fd);
+    if (!keep) ::unlink(path.c_str());
+  }
+};
+
 PetscErrorCode writeAll(int fd, const void *p, size_t n, const std::string &path) {
   PetscFunctionBeginUser;
   const char *c = static_cast<const char *>(p);
@@ -32,7 +53,7 @@ PetscErrorCode writeAll(int fd, const void *p, size_t n, const std::string &path
     const ssize_t k = ::write(fd, c, n);
     if (k < 0 && errno == EINTR) continue;
     PetscCheck(k > 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "checkpoint: cannot write %s: %s", path.c_str(),
-               std::strerror(errno));
+               WriteErrorText(k < 0 ? errno : ENOSPC).c_str());
     c += k;
     n -= (size_t)k;
   }
@@ -69,7 +90,7 @@ bool readSlot(const std::string &path, Header *h, std::vector<char> *payload, st
     if (!ok) *why = "short read";
   }
   std::fclose(f);
-  if (ok && Fnv1a64(payload->data(), payload->size()) != h->checksum) {
+  if (ok && SlotChecksum(*h, *payload) != h->checksum) {
     ok = false;
     *why = "checksum mismatch";
   }
@@ -121,9 +142,8 @@ PetscErrorCode ByteReader::getPoints(Points *m) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-uint64_t Fnv1a64(const void *data, size_t n) {
+uint64_t Fnv1a64(const void *data, size_t n, uint64_t h) {
   const unsigned char *p = static_cast<const unsigned char *>(data);
-  uint64_t h = 0xcbf29ce484222325ULL; // FNV-1a 64 offset basis
   for (size_t k = 0; k < n; k++) {
     h ^= p[k];
     h *= 0x100000001b3ULL; // FNV prime
@@ -150,16 +170,28 @@ PetscErrorCode CheckpointWrite(const std::string &dir, uint64_t sequence, PetscI
   h.step = step;
   h.t = t;
   h.payload_bytes = payload.size();
-  h.checksum = Fnv1a64(payload.data(), payload.size());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  PetscCheck(fd >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "checkpoint: cannot create %s: %s", tmp.c_str(),
-             std::strerror(errno));
-  PetscCall(writeAll(fd, &h, sizeof h, tmp));
-  PetscCall(writeAll(fd, payload.data(), payload.size(), tmp));
+  h.checksum = SlotChecksum(h, payload);
+  // The slot being replaced is freed only by the rename: the new one needs room beside it.
+  const long long need = (long long)(sizeof h + payload.size()), avail = FreeBytes(dir);
+  PetscCheck(avail < 0 || avail >= need, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,
+             "checkpoint: no space left on device in %s (-checkpoint_dir): a slot needs %lld bytes, %lld are free",
+             dir.c_str(), need, avail);
+  TmpFile f{tmp};
+  f.fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  PetscCheck(f.fd >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "checkpoint: cannot create %s: %s", tmp.c_str(),
+             WriteErrorText(errno).c_str());
+  PetscCall(writeAll(f.fd, &h, sizeof h, tmp));
+  const size_t half = payload.size() / 2;
+  PetscCall(writeAll(f.fd, payload.data(), half, tmp));
+  CrashPoint(CrashAt::checkpoint, step);
+  PetscCall(writeAll(f.fd, payload.data() + half, payload.size() - half, tmp));
+  const int fd = f.fd;
+  f.fd = -1;
   PetscCheck(::fsync(fd) == 0 && ::close(fd) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,
-             "checkpoint: cannot fsync/close %s: %s", tmp.c_str(), std::strerror(errno));
+             "checkpoint: cannot fsync/close %s: %s", tmp.c_str(), WriteErrorText(errno).c_str());
   PetscCheck(std::rename(tmp.c_str(), path.c_str()) == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE,
              "checkpoint: cannot rename %s to %s: %s", tmp.c_str(), path.c_str(), std::strerror(errno));
+  f.keep = true;
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
   if (dfd >= 0) {
     (void)::fsync(dfd); // makes the rename durable
@@ -182,6 +214,14 @@ PetscErrorCode CheckpointReadNewest(const std::string &dir, std::vector<char> *p
              why[1].c_str());
   const int use = ok[0] && ok[1] ? (h[1].sequence > h[0].sequence ? 1 : 0) : (ok[0] ? 0 : 1);
   const int other = 1 - use;
+  // Sequence s goes to slot s % 2, so from sequence 1 on both slots have been written: the
+  // other one missing means it was removed, and it may have been the newer.
+  if (!ok[other] && why[other] == "missing" && h[use].sequence >= 1)
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "WARNING checkpoint: %s is missing though the run wrote both slots; restarting from %s "
+                          "(step %" PetscInt_FMT ", sequence %llu), which may not be the newest state\n",
+                          CheckpointSlotPath(dir, other).c_str(), CheckpointSlotPath(dir, use).c_str(),
+                          (PetscInt)h[use].step, (unsigned long long)h[use].sequence));
   if (!ok[other] && why[other] != "missing")
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                           "WARNING checkpoint: %s is corrupt (%s); falling back to %s (step %" PetscInt_FMT

@@ -86,14 +86,16 @@ private:
   std::string what_;
 };
 
-uint64_t Fnv1a64(const void *data, size_t n);
+// FNV-1a 64; h continues an earlier hash (default: the offset basis).
+uint64_t Fnv1a64(const void *data, size_t n, uint64_t h = 0xcbf29ce484222325ULL);
 
-// Writes payload to the slot (sequence % 2) of dir, atomically (tmp, fsync, rename, fsync dir).
+// Writes payload to the slot (sequence % 2) of dir, atomically (tmp, fsync, rename, fsync dir);
+// errors when the file system lacks the room, and leaves no .tmp behind on any error.
 PetscErrorCode CheckpointWrite(const std::string &dir, uint64_t sequence, PetscInt step, double t,
                                const std::vector<char> &payload);
 // Reads the newest valid slot of dir. When a slot exists but is corrupt (bad magic, size or
-// checksum) it prints a WARNING naming the file and the slot used instead; errors when no
-// slot is valid.
+// checksum over header and payload) or missing after both were written, it prints a WARNING
+// naming the file and the slot used instead; errors when no slot is valid.
 PetscErrorCode CheckpointReadNewest(const std::string &dir, std::vector<char> *payload, uint64_t *sequence,
                                     PetscInt *step);
 std::string CheckpointSlotPath(const std::string &dir, int slot);

@@ -1,13 +1,28 @@
 #include "io/output.hpp"
 
+#include "io/crash_point.hpp"
 #include "io/h5util.hpp"
+#include "io/write_error.hpp"
 
+#include <cerrno>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 
 namespace delassus {
+
+namespace {
+
+// H5Fclose with objects still open (a group left by an error path) would keep the file open
+// until H5_term_library, which then crashes writing to a full disk: closing the file closes all.
+hid_t StrongCloseAccess() {
+  const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_fclose_degree(fapl, H5F_CLOSE_STRONG);
+  return fapl;
+}
+
+} // namespace
 
 Output::~Output() {
   if (file_ >= 0) (void)abort();
@@ -39,8 +54,11 @@ PetscErrorCode Output::open() {
   PetscCheck(!ec, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot create output directory %s: %s",
              dir_.c_str(), ec.message().c_str());
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // every HDF5 call's result is checked here
-  file_ = H5Fcreate(part_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-  PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot create %s", part_.c_str());
+  errno = 0;
+  const H5Handle fapl(StrongCloseAccess());
+  file_ = H5Fcreate(part_.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+  PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot create %s%s", part_.c_str(),
+             errno ? (": " + WriteErrorText(errno)).c_str() : "");
   PetscCall(writeOptions());
   PetscCall(H5WriteAttrInt(file_, "complete", 0));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -109,8 +127,7 @@ PetscErrorCode Output::saveState(ByteWriter *o) {
   o->put<int64_t>(last_snapshot_step_);
   o->put<uint64_t>(nplanes_);
   // The partial file as it is on disk after a flush: snapshots and fields written so far.
-  PetscCheck(H5Fflush(file_, H5F_SCOPE_GLOBAL) >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot flush %s",
-             part_.c_str());
+  PetscCall(H5Flush(file_));
   std::ifstream f(part_, std::ios::binary);
   PetscCheck(f, PETSC_COMM_SELF, PETSC_ERR_FILE_READ, "cannot read %s for the checkpoint", part_.c_str());
   std::vector<char> bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
@@ -151,11 +168,15 @@ PetscErrorCode Output::loadState(ByteReader *in) {
              ec.message().c_str());
   {
     std::ofstream f(part_, std::ios::binary | std::ios::trunc);
+    errno = 0;
     f.write(bytes.data(), (std::streamsize)bytes.size());
-    PetscCheck(f.good(), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s", part_.c_str());
+    f.flush();
+    PetscCheck(f.good(), PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot write %s: %s", part_.c_str(),
+               WriteErrorText(errno ? errno : EIO).c_str());
   }
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
-  file_ = H5Fopen(part_.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  const H5Handle fapl(StrongCloseAccess());
+  file_ = H5Fopen(part_.c_str(), H5F_ACC_RDWR, fapl);
   PetscCheck(file_ >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_OPEN, "cannot reopen %s restored from the checkpoint",
              part_.c_str());
   PetscCall(writeOptions());
@@ -175,14 +196,15 @@ PetscErrorCode Output::snapshot(const World &w, double lambda, bool force) {
   if (!force && (every_ == 0 || w.step % every_)) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(PetscLogEventBegin(Stepper::ev_output, 0, 0, 0, 0));
   const PetscInt n = w.s.size(), k = (PetscInt)snaps_.size();
-  hid_t g;
-  PetscCall(H5RequireGroup(file_, ("snapshots/" + std::to_string(k)).c_str(), &g));
+  H5Handle g;
+  PetscCall(H5RequireGroup(file_, ("snapshots/" + std::to_string(k)).c_str(), g.out()));
   PetscCall(H5WriteAttrDouble(g, "t", w.t));
   PetscCall(H5WriteAttrDouble(g, "lambda", lambda));
   PetscCall(H5WriteAttrInt(g, "step", w.step));
   const hsize_t N = (hsize_t)n;
   // Eigen's 3xN column-major storage is exactly an (N,3) row-major array.
   PetscCall(H5WriteDoubles(g, "x", {N, 3}, w.s.x.data()));
+  CrashPoint(CrashAt::output, w.step);
   PetscCall(H5WriteDoubles(g, "v", {N, 3}, w.s.v.data()));
   PetscCall(H5WriteDoubles(g, "omega", {N, 3}, w.s.w.data()));
   PetscCall(H5WriteDoubles(g, "radius", {N}, w.s.radius.data()));
@@ -194,17 +216,15 @@ PetscErrorCode Output::snapshot(const World &w, double lambda, bool force) {
   const hsize_t nc = (hsize_t)c.size();
   std::vector<int> pair(2 * nc);
   for (hsize_t a = 0; a < nc; a++) pair[2 * a] = (int)c.i[a], pair[2 * a + 1] = (int)c.j[a];
-  hid_t gc;
-  PetscCall(H5CreateGroup(g, "contacts", &gc));
+  H5Handle gc;
+  PetscCall(H5CreateGroup(g, "contacts", gc.out()));
   PetscCall(H5WriteInts(gc, "pair", {nc, 2}, pair.data()));
   PetscCall(H5WriteDoubles(gc, "normal", {nc, 3}, c.n.data()));
   PetscCall(H5WriteDoubles(gc, "impulse", {nc, 3}, c.r_world.data()));
   PetscCall(H5WriteDoubles(gc, "gap", {nc}, c.gap.data()));
-  H5Gclose(gc);
-  H5Gclose(g);
   snaps_.push_back({w.t, n});
   last_snapshot_step_ = w.step;
-  H5Fflush(file_, H5F_SCOPE_GLOBAL);
+  PetscCall(H5Flush(file_)); // a full disk is found here, not after the whole run
   PetscCall(PetscLogEventEnd(Stepper::ev_output, 0, 0, 0, 0));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -218,8 +238,8 @@ void Output::recordExtra(const std::string &name, double v) {
 PetscErrorCode Output::close() {
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(Stepper::ev_output, 0, 0, 0, 0));
-  hid_t g;
-  PetscCall(H5RequireGroup(file_, "timeseries", &g));
+  H5Handle g;
+  PetscCall(H5RequireGroup(file_, "timeseries", g.out()));
   const hsize_t m = ts_.size();
   auto series = [&](const char *name, auto get) -> PetscErrorCode {
     std::vector<double> v(m);
@@ -269,10 +289,16 @@ PetscErrorCode Output::close() {
     PetscCall(H5WriteDoubles(loc, name.c_str() + at, {v.size()}, v.data()));
     if (loc != g) H5Gclose(loc);
   }
-  H5Gclose(g);
+  CrashPoint(CrashAt::close, 0);
   PetscCall(H5WriteAttrInt(file_, "complete", 1));
-  PetscCheck(H5Fclose(file_) >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot close %s", part_.c_str());
+  PetscCall(H5Flush(file_));
+  errno = 0;
+  std::error_code ec_ignored;
+  const herr_t closed = H5Fclose(file_);
   file_ = -1;
+  if (closed < 0) std::filesystem::remove(part_, ec_ignored);
+  PetscCheck(closed >= 0, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot close %s%s", part_.c_str(),
+             errno ? (": " + WriteErrorText(errno)).c_str() : "");
   std::error_code ec;
   std::filesystem::rename(part_, path_, ec);
   PetscCheck(!ec, PETSC_COMM_SELF, PETSC_ERR_FILE_WRITE, "cannot rename %s to %s: %s", part_.c_str(),

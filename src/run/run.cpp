@@ -6,8 +6,10 @@
 
 #include "cases/case.hpp"
 #include "io/checkpoint.hpp"
+#include "io/crash_point.hpp"
 #include "io/fc_dump.hpp"
 #include "io/output.hpp"
+#include "io/output_dir.hpp"
 #include "io/provenance.hpp"
 #include "engine/step.hpp"
 
@@ -22,7 +24,7 @@ namespace delassus {
 namespace {
 
 struct RunControl {
-  PetscInt steps = -1, min_steps = 10;
+  PetscInt steps = -1, min_steps = 10, rest_max_steps = 20000;
   PetscReal t_end = -1, rest_velocity = 1e-4, rest_fraction = 0.95, progress_seconds = 5;
   PetscBool until_rest = PETSC_FALSE;
 };
@@ -40,9 +42,13 @@ PetscErrorCode RunControlFromOptions(RunControl *rc, bool case_ends_run) {
                              "without gravity)", "Run", rc->rest_fraction, &rc->rest_fraction, nullptr));
   PetscCall(PetscOptionsInt("-min_steps", "Steps before the rest criterion applies", "Run", rc->min_steps,
                             &rc->min_steps, nullptr));
+  PetscCall(PetscOptionsInt("-rest_max_steps", "Error when -run_until_rest has not found rest within this many steps",
+                            "Run", rc->rest_max_steps, &rc->rest_max_steps, nullptr));
   PetscCall(PetscOptionsReal("-progress_seconds", "Wall seconds between progress lines (0: none)", "Run",
                              rc->progress_seconds, &rc->progress_seconds, nullptr));
   PetscOptionsEnd();
+  PetscCheck(rc->rest_max_steps > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-run_rest_max_steps must be positive, got %" PetscInt_FMT, rc->rest_max_steps);
   PetscCheck(case_ends_run || rc->steps >= 0 || rc->t_end > 0 || rc->until_rest, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
              "the run has no end: give -run_steps, -run_t_end or -run_until_rest");
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -73,6 +79,8 @@ struct CheckpointControl {
 PetscErrorCode CheckpointControlFromOptions(const std::string &output_dir, CheckpointControl *cc) {
   char dir[PETSC_MAX_PATH_LEN] = "", rdir[PETSC_MAX_PATH_LEN] = "";
   PetscBool fdir, frestart;
+  const char *points[] = {"after_step", "step", "checkpoint", "output", "close"};
+  PetscInt point = 0;
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, "checkpoint_", "Checkpoint and restart", "Run");
   PetscCall(PetscOptionsInt("-every", "Steps between checkpoints (0: only at the end of the run)", "Run", cc->every,
@@ -82,7 +90,10 @@ PetscErrorCode CheckpointControlFromOptions(const std::string &output_dir, Check
                                "-checkpoint_dir)", "Run", rdir, rdir, sizeof(rdir), &frestart));
   PetscCall(PetscOptionsInt("-kill_at_step", "Testing: SIGKILL this process after this step", "Run", cc->kill_at_step,
                             &cc->kill_at_step, nullptr));
+  PetscCall(PetscOptionsEList("-kill_in", "Testing: where -checkpoint_kill_at_step kills (io/crash_point.hpp)", "Run",
+                              points, 5, points[0], &point, nullptr));
   PetscOptionsEnd();
+  if (cc->kill_at_step >= 0) CrashPointSet((CrashAt)(point + 1), cc->kill_at_step);
   PetscCheck(cc->every >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-checkpoint_every must be >= 0");
   cc->enabled = fdir || cc->every > 0;
   cc->dir = fdir ? dir : output_dir + "/checkpoint";
@@ -166,6 +177,9 @@ PetscErrorCode RequireOneRank() {
 PetscErrorCode RunMain() {
   char type[64] = "spheres";
   PetscFunctionBeginUser;
+  // Past a file-size limit (ulimit -f) a write must fail with EFBIG, to be reported, rather
+  // than kill the run with SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case_type", type, sizeof(type), nullptr));
   std::unique_ptr<Case> cs;
   PetscCall(CaseCreate(type, &cs));
@@ -184,6 +198,8 @@ PetscErrorCode RunMain() {
   FCDump dump; // -fc_dump_steps / -fc_dump_every: FCLIB files of chosen steps
   PetscCall(dump.setFromOptions());
   st.addObserver(&dump);
+  CrashObserver crash;
+  st.addObserver(&crash);
   Output out;
   PetscCall(out.setFromOptions(cname));
   ShadowSolvers shadows; // -fc_shadow_types: other solvers on every step's problem, not fed back
@@ -193,6 +209,8 @@ PetscErrorCode RunMain() {
   PetscCall(RunControlFromOptions(&rc, cs->endsRun()));
   CheckpointControl cc;
   PetscCall(CheckpointControlFromOptions(out.dir(), &cc));
+  bool overwrite;
+  PetscCall(OutputOverwriteFromOptions(&overwrite));
   PetscCall(CheckOptionsUsed());
   PetscCall(RequireOneRank());
 
@@ -200,6 +218,7 @@ PetscErrorCode RunMain() {
   if (cc.restart) {
     PetscCall(CheckpointLoad(&cc, &w, &out, cs.get()));
   } else {
+    PetscCall(OutputDirClaim(out, cc.dir, overwrite));
     PetscCall(out.open());
     PetscCall(out.snapshot(w, 0, true));
   }
@@ -231,7 +250,7 @@ PetscErrorCode RunMain() {
     PetscCall(out.record(rec));
     PetscCall(PetscLogEventEnd(Stepper::ev_measure, 0, 0, 0, 0));
     PetscCall(out.snapshot(w, rec.lambda));
-    if (w.step == cc.kill_at_step) raise(SIGKILL);
+    CrashPoint(CrashAt::after_step, w.step);
     if (cc.enabled && cc.every > 0 && w.step % cc.every == 0) PetscCall(CheckpointSave(&cc, w, &out, *cs));
     const double now = MPI_Wtime();
     const bool rest = rc.until_rest && w.step - step0 >= rc.min_steps && AtRest(w, rc.rest_velocity, rc.rest_fraction);
@@ -248,6 +267,10 @@ PetscErrorCode RunMain() {
                             w.step, stage.c_str(), w.t, rec.lambda, rec.n_contacts, rec.fc_iterations, rec.fc_residual, rate,
                             left >= 0 ? ", left " : "", left >= 0 ? (std::to_string((long)left) + " s").c_str() : ""));
     }
+    // A rest that never comes (a solver that cannot converge, rattlers) must not run for hours.
+    PetscCheck(!rc.until_rest || rest || w.step - step0 < rc.rest_max_steps, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED,
+               "-run_until_rest: not at rest after %" PetscInt_FMT " steps (-run_rest_max_steps; -run_rest_velocity %g, "
+               "-run_rest_fraction %g)", rc.rest_max_steps, rc.rest_velocity, rc.rest_fraction);
     if (rest) {
       PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: at rest after %" PetscInt_FMT " steps (t = %g s)\n",
                             w.step - step0, w.t));

@@ -61,9 +61,11 @@ class BadInput(harness.TestCase):
         expect_error("list of the wrong length", ["-options_file_yaml", BASE, "-spheres_v", "1,2,3,4"], "-spheres_v",
                      "multiple of 3")
         expect_error("a run without an end", ["-options_file_yaml", BASE, "-run_steps", "-1"], "no end")
-        # Gravity so strong that the velocity overflows in the first step: the NaN/Inf check names it.
+        # Gravity so strong that the velocity overflows in the first step: the NaN/Inf check names it
+        # (with the time-step guard off, which would stop dt = 100 s first).
         expect_error("non-finite state during the run", ["-options_file_yaml", BASE, "-world_gravity", "0,0,-1e307",
-                                                         "-world_dt", "100"], "non-finite", "sphere 0", "step")
+                                                         "-world_dt", "100", "-world_guard_mobile_fraction", "0"],
+                     "non-finite", "sphere 0", "step")
 
 
 if __name__ == "__main__":

@@ -19,6 +19,7 @@
 // (1 compress, 2 settle, 3 preshear, 4 measure: the stage the step ran in).
 #include "cases/case.hpp"
 #include "cases/split_bottom/case_split_bottom.hpp"
+#include "engine/guard.hpp"
 #include "cases/split_bottom/fields.hpp"
 #include "io/h5util.hpp"
 
@@ -47,6 +48,10 @@ public:
     PetscCall(SBBuildCell(p_, w, &roles_, &gas_height_));
     shear_dt_ = w->par.dt;
     if (p_.prepare_dt <= 0) p_.prepare_dt = shear_dt_;
+    // The driven speeds are known now: a dt too long for them is an error before any step.
+    PetscCall(GuardSpeed(*w, p_.v_shear, shear_dt_, "the shearing walls (-sb_v_shear, with -world_dt)"));
+    PetscCall(GuardSpeed(*w, p_.compress_velocity, p_.prepare_dt,
+                         "the compressing piston (-sb_compress_velocity, with -sb_prepare_dt)"));
     mass_ = volume_ = 0;
     nmobile_ = 0;
     for (PetscInt b = 0; b < w->s.size(); b++)

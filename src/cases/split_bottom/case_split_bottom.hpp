@@ -20,7 +20,7 @@ enum class SBRole : int8_t { mobile = 0, bottom_left, bottom_right, wall_left, w
 enum class SBStopAfter { none = 0, compressed, prepared, preshear };
 
 struct SBParams {
-  PetscInt n = 0, seed = 1, windows = 1, rest_steps = 100, rest_max_steps = 200000;
+  PetscInt n = 0, seed = 1, windows = 1, rest_steps = 100, rest_max_steps = 20000; // minutes for the small cell, whose stages rest in 1100-2300
   PetscReal r_max = 1e-3, r_min = 0.8e-3, wall_radius = 0, lx = 0.04, ly = 0.0125, height = 0, phi_estimate = 0.6;
   PetscReal density = 2400, v_shear = 0.007, pressure = -1, g = 9.81, gas_fraction = 0.3, piston_mass = 0;
   PetscReal compress_velocity = 0.05, rest_velocity = 7e-5, rest_grain_velocity = 3.5e-4, rest_force_tol = 0.01;

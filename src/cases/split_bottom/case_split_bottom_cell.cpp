@@ -96,6 +96,10 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
              "-sb_lx (%g m) must exceed 4 R_max and -sb_ly (%g m) at least one glued grain diameter", p->lx, p->ly);
   PetscCheck(p->density > 0 && p->v_shear >= 0 && p->pressure >= 0 && p->g >= 0, PETSC_COMM_WORLD,
              PETSC_ERR_ARG_OUTOFRANGE, "-sb_density > 0, -sb_v_shear >= 0, -sb_pressure >= 0, -sb_g >= 0 required");
+  PetscCheck(!fn || p->n > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_n must be positive, got %" PetscInt_FMT,
+             p->n);
+  PetscCheck(!fh || p->height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_height must be positive, got %g m",
+             p->height);
   PetscCheck(!(fn && fh), PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP, "give -sb_n or -sb_height, not both");
   if (!fn) {
     PetscCheck(fh && p->height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
@@ -118,6 +122,7 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
              PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_compress_velocity, -sb_rest_velocity, -sb_rest_grain_velocity, -sb_rest_force_tol, -sb_rest_steps "
              "must be positive");
+  PetscCheck(p->rest_max_steps > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_rest_max_steps must be positive");
   PetscCheck(p->prepare_dt >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_prepare_dt must be >= 0");
   PetscCheck(p->prepare_fc_atol >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_prepare_fc_atol must be >= 0");
   PetscCheck(p->preshear_lambda >= 0 && p->window_lambda > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
