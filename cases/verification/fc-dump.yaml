@@ -14,6 +14,11 @@ packing:
   height: 1.5e-2
   pressure: 500
   seed: 2
+# The default piston (3.6e-5 kg under 0.018 N) falls freely at ~500 m/s^2 and moves 13 alert
+# distances in step 2, which the time-step guard stops; 10 g falls at ~12 m/s^2 (0.23 m/s, 3
+# alert distances per step, at step 20).
+piston:
+  mass: 1e-2
 run:
   steps: 20
   progress_seconds: 0

@@ -31,6 +31,9 @@ Output::~Output() {
 PetscErrorCode Output::setFromOptions(const std::string &case_name) {
   char dir[PETSC_MAX_PATH_LEN], name[256] = "run";
   PetscFunctionBeginUser;
+  // A file whose last flush failed (a full disk) cannot be closed: HDF5 would try again at exit
+  // and crash there (H5_term_library). abort() removes the file; the process ends without that.
+  (void)H5dont_atexit();
   PetscCall(PetscSNPrintf(dir, sizeof(dir), "runs/%s", case_name.c_str()));
   PetscOptionsBegin(PETSC_COMM_WORLD, "output_", "Output options", "Output");
   PetscCall(PetscOptionsString("-dir", "Directory of the run's files", "Output", dir, dir, sizeof(dir), nullptr));

@@ -8,3 +8,4 @@ delassus_test(NAME robust.fclib-valgrind COMMAND ${DELASSUS_PYTHON} ${robust_dir
               LABELS system TIMEOUT 300)
 delassus_test(NAME robust.crash-campaign COMMAND ${DELASSUS_PYTHON} ${robust_dir}/crash_campaign.py
               LABELS system TIMEOUT 300)
+delassus_test(NAME robust.disk-full COMMAND ${DELASSUS_PYTHON} ${robust_dir}/disk_full.py LABELS system TIMEOUT 120)

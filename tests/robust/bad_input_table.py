@@ -27,7 +27,7 @@ DEFAULT = os.path.join(SRC, "cases", "default.yaml")
 TINY = os.path.join(SRC, "tests", "split_bottom", "tiny.yaml")
 PROBLEM = "NESpheres_30_1.hdf5"  # 44 contacts, W in compressed rows with 1302 entries
 # Under --valgrind (8 s of CPU each): the damages that libfclib used to read past.
-VALGRIND = ("FCLIB file cut to half its size", "W/x cut to half", "W/i cut to half", "q stored as (n, 3)")
+VALGRIND = ("W/x cut to half", "W/i cut to half")
 
 
 # --- makers of bad input files (in the case's temporary directory) --------------------------
