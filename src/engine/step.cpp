@@ -209,7 +209,7 @@ PetscErrorCode Stepper::step(StepRecord *rec) {
   freeVelocities();
   PetscCall(Stage(ev_detect, &rec->seconds_detect, [&] { return DetectContacts(w_, &detect_); }));
   PetscCall(Stage(ev_assemble, &rec->seconds_assemble, [&] { return assemble(); }));
-  asm_.fc.name = "step " + std::to_string(w_->step);
+  asm_.fc.name = "step " + std::to_string(w_->step + 1); // the number it will have, as in /timeseries/step and the dump file name
   double t_obs = MPI_Wtime();
   for (StepObserver *o : observers_) PetscCall(o->beforeSolve(w_->step + 1, asm_.fc, r_));
   t_obs = MPI_Wtime() - t_obs;
