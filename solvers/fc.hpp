@@ -17,8 +17,17 @@
 
 namespace delassus {
 
+// W is the operator every solver multiplies with. It is either MATBAIJ (seq or mpi, block
+// size 3, one block row per contact) or, when a body touches very many contacts (the piston),
+// the low-rank form W = Ws + U diag(C) U^T as MATLRC: Ws the BAIJ of all other couplings, U
+// dense (3 nc x k, rows as W's) with the body's k dofs seen at its contacts, C its k inverse
+// masses (a sequential Vec, the same on every rank). Solvers that read blocks take them from
+// FCProblemSparse(p) and add the low-rank term themselves, or ask for FCProblemAssembled(p).
 struct FCProblem {
-  Mat W = nullptr;  // MATBAIJ (seq or mpi), block size 3, one block row per contact
+  Mat W = nullptr;  // the operator (MATBAIJ, or MATLRC when U is set)
+  Mat Ws = nullptr; // low-rank form only: the sparse part (MATBAIJ bs 3)
+  Mat U = nullptr;  // low-rank form only: MATDENSE, 3 nc x k
+  Vec C = nullptr;  // low-rank form only: k entries
   Vec q = nullptr;  // 3 entries per contact, same layout as W's rows
   Vec mu = nullptr; // one friction coefficient per contact (same row distribution / 3)
   PetscInt nc = 0;  // number of contacts (global)
@@ -29,6 +38,14 @@ struct FCProblem {
 PetscErrorCode FCProblemCreate(MPI_Comm comm, PetscInt nc_local, const PetscInt *d_nnz,
                                const PetscInt *o_nnz, FCProblem *p);
 PetscErrorCode FCProblemDestroy(FCProblem *p);
+// Turns the assembled BAIJ W of p into the low-rank form W = Ws + U diag(C) U^T (Ws the BAIJ
+// given before; p takes over U and C).
+PetscErrorCode FCProblemSetLowRank(FCProblem *p, Mat U, Vec C);
+// The BAIJ part: Ws in the low-rank form, W otherwise (borrowed).
+inline Mat FCProblemSparse(const FCProblem &p) { return p.U ? p.Ws : p.W; }
+// W as one BAIJ (bs 3), the low-rank term added into its blocks: a new reference the caller
+// destroys (p.W itself, referenced, when p has no low-rank term). Collective.
+PetscErrorCode FCProblemAssembled(const FCProblem &p, Mat *full);
 
 enum class FCReason {
   iterating = 0,

@@ -181,7 +181,10 @@ PetscErrorCode FCProblemWriteFCLIB(const FCProblem &p, const char *path, Vec r_s
   PetscCallMPI(MPI_Comm_rank(comm, &rank));
   PetscCheck(p.nc > 0, comm, PETSC_ERR_ARG_WRONG, "writing FCLIB file '%s': %s has no contacts (FCLIB cannot store an empty problem)",
              path, p.name.c_str());
-  PetscCall(GatherRowsToZero(p.W, &L));
+  Mat W; // FCLIB stores W itself: the low-rank term goes back into its blocks
+  PetscCall(FCProblemAssembled(p, &W));
+  PetscCall(GatherRowsToZero(W, &L));
+  PetscCall(MatDestroy(&W));
   PetscCall(GatherToZero(p.q, &L.q));
   PetscCall(GatherToZero(p.mu, &L.mu));
   if (r_solution) PetscCall(GatherSolution(p, r_solution, u_solution, &sol));

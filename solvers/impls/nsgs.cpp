@@ -5,7 +5,9 @@
 // Coulomb problem (-fc_nsgs_local analytic|projection|newton_ac|hybrid, see fc_local.hpp) and
 // relaxes r_i ← ω r_i^local + (1 − ω) r_i (-fc_nsgs_omega; projected back onto K when ω > 1).
 // The sweep reads W's blocks in place (block CSR from MatGetRowIJ + MatSeqBAIJGetArray), so a
-// sweep with the analytic local solver costs about one MatMult.
+// sweep with the analytic local solver costs about one MatMult. With the low-rank form of W
+// (fc.hpp: the piston) it reads the sparse part and carries s = U^T r, so a contact of the
+// piston costs O(k) more instead of a dense row of blocks.
 //
 // The convergence test costs a MatMult (u = W r + q and the natural map), so it runs every k
 // sweeps (-fc_nsgs_check_every k) or, by default (k = 0), on an adaptive schedule: the next
@@ -21,6 +23,7 @@
 // one) and does not tolerate over-relaxation: keep ω ≤ 1 under MPI.
 #include "solvers/fc.hpp"
 #include "solvers/fc_cone.hpp"
+#include "solvers/fc_lowrank.hpp"
 #include "solvers/local/fc_local.hpp"
 
 #include <petscmat.h>
@@ -47,6 +50,11 @@ struct SweepData {
   FCLocalKind kind;
   FCLocalParams prm;
   PetscReal omega;
+  // Low-rank term U diag(C) U^T (k = 0: none): s = U^T r, carried through the sweep.
+  PetscInt k = 0;
+  const PetscInt *slot = nullptr; // per contact: row block of U in u, or -1
+  const PetscScalar *u = nullptr, *C = nullptr;
+  PetscScalar *s = nullptr;
 };
 
 // c += B rb. The parentheses keep one add per block on each accumulator's dependency chain
@@ -72,6 +80,15 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r) {
     for (PetscInt k = ia[i]; k < kd; k++) AddBlock(wa + 9 * k, r + 3 * ja[k], c);
     for (PetscInt k = kd + 1; k < ia[i + 1]; k++) AddBlock(wa + 9 * k, r + 3 * ja[k], c);
     PetscScalar *ri = r + 3 * i;
+    const PetscInt e = d.k ? d.slot[i] : -1;
+    const PetscScalar *ue = e >= 0 ? d.u + 3 * d.k * e : nullptr;
+    const PetscReal r_old[3] = {ri[0], ri[1], ri[2]};
+    if (ue) // the other contacts' share of U_i C U^T r: U_i C (s - U_i^T r_i)
+      for (PetscInt j = 0; j < d.k; j++) {
+        const PetscScalar *uj = ue + j;
+        const PetscReal t = d.C[j] * (d.s[j] - (uj[0] * ri[0] + uj[d.k] * ri[1] + uj[2 * d.k] * ri[2]));
+        c[0] += uj[0] * t, c[1] += uj[d.k] * t, c[2] += uj[2 * d.k] * t;
+      }
     const FCLocalBlock &b = d.blk[i];
     PetscReal rl[3] = {ri[0], ri[1], ri[2]};
     if (closed_form && b.sphere) FCLocalAnalyticInv(d.mu[i], b.ia, b.ib, c, rl);
@@ -82,6 +99,11 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r) {
     } else {
       ri[0] = rl[0], ri[1] = rl[1], ri[2] = rl[2];
     }
+    if (ue)
+      for (PetscInt j = 0; j < d.k; j++) {
+        const PetscScalar *uj = ue + j;
+        d.s[j] += uj[0] * (ri[0] - r_old[0]) + uj[d.k] * (ri[1] - r_old[1]) + uj[2 * d.k] * (ri[2] - r_old[2]);
+      }
   }
   return failed;
 }
@@ -164,15 +186,22 @@ protected:
     const char *name = p.name.c_str();
     const std::string opt = "-" + prefix_ + "nsgs_local";
     PetscBool mpi;
-    Mat Ad = p.W, Ao = nullptr;
+    Mat Ad = FCProblemSparse(p), Ao = nullptr;
     const PetscInt *colmap = nullptr;
-    PetscCall(PetscObjectTypeCompare((PetscObject)p.W, MATMPIBAIJ, &mpi));
-    if (mpi) PetscCall(MatMPIBAIJGetSeqBAIJ(p.W, &Ad, &Ao, &colmap));
+    PetscCall(PetscObjectTypeCompare((PetscObject)Ad, MATMPIBAIJ, &mpi));
+    if (mpi) PetscCall(MatMPIBAIJGetSeqBAIJ(FCProblemSparse(p), &Ad, &Ao, &colmap));
 
     SweepData d;
     std::vector<PetscInt> diag, order;
     std::vector<FCLocalBlock> blocks;
-    PetscCall(FCLocalBlocksFromMat(p.W, local_, name, opt.c_str(), &blocks));
+    PetscCall(FCLocalBlocksFromProblem(p, local_, opt.c_str(), &blocks));
+    FCLowRankRows lr;
+    std::vector<PetscScalar> s;
+    PetscCall(FCLowRankRowsGet(p, &lr));
+    if (lr.k) {
+      s.resize(lr.k);
+      d.k = lr.k, d.slot = lr.slot.data(), d.u = lr.u.data(), d.C = lr.c.data(), d.s = s.data();
+    }
     PetscCall(FCBlockCSRGet(Ad, name, &d.A));
     PetscCall(FCBlockCSRDiagonal(d.A, name, &diag));
     const PetscInt n = d.A.n;
@@ -226,6 +255,7 @@ protected:
       if (Ao) PetscCall(offRankCoupling(r, ghosts, lvec, B, qa, n, cbase.data()));
       PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
       PetscCall(VecGetArray(r, &ra));
+      if (d.k) PetscCall(lowRankProduct(lr, ra, d.s));
       failed += omega_ == 1 ? Sweep<false>(d, ra) : Sweep<true>(d, ra);
       PetscCall(VecRestoreArray(r, &ra));
       PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
@@ -253,6 +283,19 @@ protected:
   }
 
 private:
+  // s = U^T r (one reduction under MPI: every rank's contacts add to it). Recomputed before
+  // each sweep; within a sweep a rank updates it for its own contacts only (Jacobi across ranks).
+  PetscErrorCode lowRankProduct(const FCLowRankRows &lr, const PetscScalar *r, PetscScalar *s) const {
+    PetscFunctionBeginUser;
+    std::fill(s, s + lr.k, 0.0);
+    for (size_t e = 0; e < lr.contact.size(); e++) {
+      const PetscScalar *ue = lr.u.data() + 3 * lr.k * e, *ri = r + 3 * lr.contact[e];
+      for (PetscInt j = 0; j < lr.k; j++) s[j] += ue[j] * ri[0] + ue[lr.k + j] * ri[1] + ue[2 * lr.k + j] * ri[2];
+    }
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, s, (PetscMPIInt)lr.k, MPIU_SCALAR, MPIU_SUM, comm_));
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
   // cbase = q + B r_ghost for the rank's contacts (B the off-diagonal part of W).
   PetscErrorCode offRankCoupling(Vec r, VecScatter ghosts, Vec lvec, const FCBlockCSR &B,
                                  const PetscScalar *qa, PetscInt n, PetscScalar *cbase) const {

@@ -55,7 +55,7 @@ protected:
       PetscCall(PetscLogEventRegister("FCPJacobiLocal", MAT_CLASSID, &FC_PJacobi_Local));
     std::vector<FCLocalBlock> blocks;
     const std::string opt = "-" + prefix_ + "pjacobi_local";
-    PetscCall(FCLocalBlocksFromMat(p.W, local_, p.name.c_str(), opt.c_str(), &blocks));
+    PetscCall(FCLocalBlocksFromProblem(p, local_, opt.c_str(), &blocks));
     const PetscInt n = (PetscInt)blocks.size();
     FCReason reason = FCReason::iterating;
     PetscInt it = 0, failed = 0;

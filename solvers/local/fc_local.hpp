@@ -4,6 +4,7 @@
 // not change during a solve (A, its inverse, whether A = diag(a,b,b)) is an FCLocalBlock.
 #pragma once
 
+#include "solvers/fc.hpp"
 #include "solvers/petsc_compat.hpp"
 
 #include <petscmat.h>
@@ -106,10 +107,11 @@ PetscErrorCode FCBlockCSRRestore(FCBlockCSR *v);
 // a row has none.
 PetscErrorCode FCBlockCSRDiagonal(const FCBlockCSR &v, const char *name, std::vector<PetscInt> *diag);
 
-// The diagonal blocks of the locally owned rows of W (SeqBAIJ or the diagonal part of
-// MPIBAIJ, block size 3), set up for local solves. Errors naming `name` when a row has no
-// diagonal block or when `kind` is analytic and a block is not diag(a, b, b).
-PetscErrorCode FCLocalBlocksFromMat(Mat W, FCLocalKind kind, const char *name,
-                                    const char *option, std::vector<FCLocalBlock> *blocks);
+// The diagonal blocks of the locally owned rows of W (its sparse part, SeqBAIJ or the diagonal
+// part of MPIBAIJ, block size 3, plus the low-rank term's), set up for local solves. Errors
+// naming the problem when a row has no diagonal block or when `kind` is analytic and a block is
+// not diag(a, b, b).
+PetscErrorCode FCLocalBlocksFromProblem(const FCProblem &p, FCLocalKind kind, const char *option,
+                                        std::vector<FCLocalBlock> *blocks);
 
 } // namespace delassus

@@ -2,6 +2,10 @@
 // work contact by contact, and the per-contact local-solver data built from its diagonal blocks.
 #include "solvers/local/fc_local.hpp"
 
+#include "solvers/fc_lowrank.hpp"
+
+#include <algorithm>
+
 #include <string>
 
 namespace delassus {
@@ -67,19 +71,25 @@ PetscErrorCode FCLocalOptions(PetscOptionItems *PetscOptionsObject, const char *
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FCLocalBlocksFromMat(Mat W, FCLocalKind kind, const char *name,
-                                    const char *option, std::vector<FCLocalBlock> *blocks) {
-  Mat Ad;
+PetscErrorCode FCLocalBlocksFromProblem(const FCProblem &p, FCLocalKind kind, const char *option,
+                                        std::vector<FCLocalBlock> *blocks) {
+  Mat Ad, W = FCProblemSparse(p);
   FCBlockCSR v;
+  FCLowRankRows lr;
   std::vector<PetscInt> diag;
+  const char *name = p.name.c_str();
   PetscFunctionBeginUser;
+  PetscCall(FCLowRankRowsGet(p, &lr));
   PetscCall(MatGetDiagonalBlock(W, &Ad));
   PetscCall(FCBlockCSRGet(Ad, name, &v));
   PetscCall(FCBlockCSRDiagonal(v, name, &diag));
   blocks->resize(v.n);
   PetscInt first_general = -1;
   for (PetscInt i = 0; i < v.n; i++) {
-    FCLocalBlockSetUp(v.a + 9 * diag[i], kind, &(*blocks)[i]);
+    PetscScalar A[9];
+    std::copy(v.a + 9 * diag[i], v.a + 9 * diag[i] + 9, A);
+    if (lr.k && lr.slot[i] >= 0) FCLowRankAddBlock(lr, lr.slot[i], lr.slot[i], A);
+    FCLocalBlockSetUp(A, kind, &(*blocks)[i]);
     if (!(*blocks)[i].sphere && first_general < 0) first_general = i;
   }
   PetscCall(FCBlockCSRRestore(&v));

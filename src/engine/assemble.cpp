@@ -15,13 +15,13 @@ struct RowMass {
   double tj = 0, cj = 0;         // body j, always a sphere
 };
 
-RowMass RowMassOf(const World &w, PetscInt k) {
+RowMass RowMassOf(const World &w, PetscInt k, bool lowrank_piston) {
   const Spheres &s = w.s;
   const PetscInt i = w.c.i[k], j = w.c.j[k];
   RowMass m;
   if (BodyHasDofs(w, i)) {
     if (i < s.size()) m.ti = s.invm(i), m.ci = s.invI(i) * s.radius(i) * s.radius(i);
-    else m.pi = 1 / w.piston.mass;
+    else if (!lowrank_piston) m.pi = 1 / w.piston.mass;
   }
   if (BodyHasDofs(w, j)) m.tj = s.invm(j), m.cj = s.invI(j) * s.radius(j) * s.radius(j);
   return m;
@@ -51,6 +51,28 @@ void DelassusBlock(const double *f, const double *g, const RowMass &m, uint8_t c
   if (pis != 0)
     for (int q = 0; q < 3; q++)
       for (int r = 0; r < 3; r++) blk[3 * q + r] += pis * f[3 * r + 2] * g[3 * q + 2];
+}
+
+// U's one column: the piston's v_z seen at its contacts, u_k = -F_k e_z v_z (it is body i);
+// C = 1/m_p.
+PetscErrorCode SetPistonLowRank(const World &w, const AssembleWork &wk, Assembly *a) {
+  const PetscInt piston = w.pistonId(), nc = w.c.size();
+  Mat U;
+  Vec C;
+  PetscScalar *ua;
+  PetscFunctionBeginUser;
+  PetscCall(MatCreateSeqDense(PETSC_COMM_SELF, 3 * nc, 1, nullptr, &U));
+  PetscCall(MatDenseGetArrayWrite(U, &ua));
+  std::fill(ua, ua + 3 * nc, 0.0);
+  for (PetscInt e = wk.start[piston]; e < wk.start[piston + 1]; e++) {
+    const PetscInt k = wk.list[e] >> 1;
+    ua[3 * k] = -w.c.n(2, k), ua[3 * k + 1] = -w.c.t1(2, k), ua[3 * k + 2] = -w.c.t2(2, k);
+  }
+  PetscCall(MatDenseRestoreArrayWrite(U, &ua));
+  PetscCall(VecCreateSeq(PETSC_COMM_SELF, 1, &C));
+  PetscCall(VecSet(C, 1 / w.piston.mass));
+  PetscCall(FCProblemSetLowRank(&a->fc, U, C));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 } // namespace
@@ -118,6 +140,12 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
     if (BodyHasDofs(w, c.j[k])) wk.start[c.j[k] + 1]++;
   }
   for (PetscInt b = 0; b < nb; b++) wk.start[b + 1] += wk.start[b];
+  const PetscInt piston = w.pistonId();
+  const bool lowrank = BodyHasDofs(w, piston) && a->lowrank_min_contacts >= 0 &&
+                       wk.start[piston + 1] - wk.start[piston] >= a->lowrank_min_contacts;
+  // The low-rank piston couples no blocks of Ws: its contact list is empty for the sparsity.
+  auto first = [&](PetscInt b) { return wk.start[b]; };
+  auto last = [&](PetscInt b) { return lowrank && b == piston ? wk.start[b] : wk.start[b + 1]; };
   wk.list.resize(wk.start[nb]);
   wk.fill.assign(wk.start.begin(), wk.start.end() - 1);
   for (PetscInt k = 0; k < nc; k++) {
@@ -127,7 +155,7 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
 
   // Block-row sparsity: the contacts sharing a body with dofs, the union of two sorted lists.
   size_t bound = nc;
-  for (PetscInt k = 0; k < nc; k++) bound += wk.start[c.i[k] + 1] - wk.start[c.i[k]] + wk.start[c.j[k] + 1] - wk.start[c.j[k]];
+  for (PetscInt k = 0; k < nc; k++) bound += last(c.i[k]) - first(c.i[k]) + last(c.j[k]) - first(c.j[k]);
   wk.cols.resize(bound);
   wk.code.resize(bound);
   wk.rowptr.resize(nc + 1);
@@ -135,8 +163,8 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
   wk.rowptr[0] = 0;
   PetscInt nz = 0;
   for (PetscInt k = 0; k < nc; k++) {
-    const PetscInt *p = wk.list.data() + wk.start[c.i[k]], *pe = wk.list.data() + wk.start[c.i[k] + 1];
-    const PetscInt *q = wk.list.data() + wk.start[c.j[k]], *qe = wk.list.data() + wk.start[c.j[k] + 1];
+    const PetscInt *p = wk.list.data() + first(c.i[k]), *pe = wk.list.data() + last(c.i[k]);
+    const PetscInt *q = wk.list.data() + first(c.j[k]), *qe = wk.list.data() + last(c.j[k]);
     while (p < pe || q < qe) {
       const PetscInt l = std::min(p < pe ? *p >> 1 : PETSC_MAX_INT, q < qe ? *q >> 1 : PETSC_MAX_INT);
       uint8_t code = 0;
@@ -169,7 +197,7 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
     // and next[l] points at the one asked for next.
     wk.next.resize(nc);
     for (PetscInt k = 0; k < nc; k++) {
-      const RowMass m = RowMassOf(w, k);
+      const RowMass m = RowMassOf(w, k, lowrank);
       for (PetscInt e = wk.rowptr[k]; e < wk.rowptr[k + 1]; e++) {
         const PetscInt l = wk.cols[e];
         double *blk = v + 9 * e;
@@ -202,6 +230,7 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
   PetscCall(VecRestoreArray(a->fc.q, &q));
   PetscCall(MatAssemblyBegin(a->fc.W, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(a->fc.W, MAT_FINAL_ASSEMBLY));
+  if (lowrank) PetscCall(SetPistonLowRank(w, wk, a));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -36,6 +36,9 @@ struct AssembleWork {
 // operations, cheaper than storing and reloading 36 doubles per contact.
 struct Assembly {
   FCProblem fc; // W, q, mu of this step
+  // The piston couples all its contacts densely in W; from this many contacts on it goes into
+  // W as the rank-one term U (1/m_p) U^T instead (FCProblemSetLowRank; -1: never).
+  PetscInt lowrank_min_contacts = 32;
   PetscLogEvent ev = 0;
   AssembleWork work;
 };

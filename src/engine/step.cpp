@@ -34,6 +34,12 @@ PetscErrorCode Stepper::setUp() {
   PetscFunctionBeginUser;
   PetscCall(RegisterEvents());
   PetscCall(FCSolverCreateFromOptions(PETSC_COMM_SELF, "fc_", &solver_));
+  PetscOptionsBegin(PETSC_COMM_WORLD, "assemble_", "Assembly of W", "Stepper");
+  PetscCall(PetscOptionsInt("-lowrank_min_contacts",
+                            "The piston goes into W as a low-rank term U C U^T when it has at least this many "
+                            "contacts (-1: never)",
+                            "AssembleProblem", asm_.lowrank_min_contacts, &asm_.lowrank_min_contacts, nullptr));
+  PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -74,7 +80,7 @@ PetscErrorCode Stepper::assemble() {
   const Contacts &c = w_->c;
   PetscCall(VecDestroy(&r_));
   PetscCall(VecDestroy(&u_));
-  PetscCall(MatCreateVecs(asm_.fc.W, &r_, &u_));
+  PetscCall(MatCreateVecs(FCProblemSparse(asm_.fc), &r_, &u_));
   PetscScalar *ra;
   PetscCall(VecGetArray(r_, &ra));
   for (PetscInt k = 0; k < c.size(); k++) {

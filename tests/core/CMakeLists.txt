@@ -1,1 +1,1 @@
-delassus_gtest(test_core test_assembly.cpp)
+delassus_gtest(test_core test_assembly.cpp test_lowrank.cpp)

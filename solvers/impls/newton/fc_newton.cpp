@@ -154,6 +154,7 @@ PetscErrorCode FCNewton::cleanUp() {
   PetscFunctionBeginUser;
   if (snes_) PetscCall(SNESReset(snes_));
   PetscCall(MatDestroy(&J_));
+  PetscCall(MatDestroy(&W_));
   PetscCall(VecDestroy(&F_));
   PetscCall(VecDestroy(&best_));
   Wd_ = Wo_ = Jd_ = Jo_ = nullptr;
@@ -167,19 +168,22 @@ PetscErrorCode FCNewton::setUpProblem(const FCProblem &p) {
   PetscBool mpi, seq;
   PetscInt bs;
   PetscFunctionBeginUser;
-  PetscCall(PetscObjectTypeCompare((PetscObject)p.W, MATMPIBAIJ, &mpi));
-  PetscCall(PetscObjectTypeCompare((PetscObject)p.W, MATSEQBAIJ, &seq));
-  PetscCall(MatGetBlockSize(p.W, &bs));
+  // The Jacobian needs W's blocks: the low-rank term goes into them (its dense block is the
+  // piston's true coupling, which the factorization sees anyway).
+  PetscCall(FCProblemAssembled(p, &W_));
+  PetscCall(PetscObjectTypeCompare((PetscObject)W_, MATMPIBAIJ, &mpi));
+  PetscCall(PetscObjectTypeCompare((PetscObject)W_, MATSEQBAIJ, &seq));
+  PetscCall(MatGetBlockSize(W_, &bs));
   PetscCheck((mpi || seq) && bs == 3, comm_, PETSC_ERR_SUP,
              "%s: -%stype %s needs W as (seq|mpi)baij with block size 3", p.name.c_str(),
              prefix_.c_str(), type_.c_str());
   p_ = &p;
-  PetscCall(MatDuplicate(p.W, MAT_DO_NOT_COPY_VALUES, &J_));
+  PetscCall(MatDuplicate(W_, MAT_DO_NOT_COPY_VALUES, &J_));
   if (mpi) {
-    PetscCall(MatMPIBAIJGetSeqBAIJ(p.W, &Wd_, &Wo_, nullptr));
+    PetscCall(MatMPIBAIJGetSeqBAIJ(W_, &Wd_, &Wo_, nullptr));
     PetscCall(MatMPIBAIJGetSeqBAIJ(J_, &Jd_, &Jo_, nullptr));
   } else {
-    Wd_ = p.W;
+    Wd_ = W_;
     Jd_ = J_;
   }
   PetscCall(VecDuplicate(p.q, &F_));

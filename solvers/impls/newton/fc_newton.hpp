@@ -93,6 +93,7 @@ private:
   FCResult *res_ = nullptr;
   Mat J_ = nullptr;
   Vec F_ = nullptr, u_ = nullptr, best_ = nullptr;
+  Mat W_ = nullptr; // W as one BAIJ (FCProblemAssembled)
   Mat Wd_ = nullptr, Wo_ = nullptr, Jd_ = nullptr, Jo_ = nullptr;
   std::vector<PetscInt> diag_; // position of the diagonal block of each local row in Wd_
   std::vector<PetscReal> rho_;
