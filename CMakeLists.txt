@@ -16,7 +16,10 @@ if(DELASSUS_WERROR)
   add_compile_options(-Werror)
 endif()
 if(DELASSUS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12's flow analysis under ASan reports std::regex/std::function internals as maybe
+  # uninitialized (false positives, GCC bug 105562): with -Werror the sanitizer build would not build.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+                      -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
