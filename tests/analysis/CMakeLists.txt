@@ -4,3 +4,6 @@ foreach(part Recovery Series Errors)
                 COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sb_analyze.py ${part}
                 LABELS unit TIMEOUT 180)
 endforeach()
+# delassus_tools.sb.lammps (tools/bench-shear's LAMMPS deck parameters and readers), no LAMMPS needed.
+delassus_test(NAME analysis.sb_lammps COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sb_lammps.py
+              LABELS unit TIMEOUT 60)
