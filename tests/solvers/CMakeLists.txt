@@ -5,6 +5,12 @@ set(FC_MATRIX_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/expected.csv)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FC_MATRIX_TABLE})
 set(FC_CHECK ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solution.py --delassus-fc $<TARGET_FILE:delassus-fc>)
 
+# Problems generated at test time (not in ${DELASSUS_FCLIB_DIR}): real shear steps of the tiny
+# split-bottom cell, written by the test split_bottom.fc_dump (tools/fc-dump-shear, fixture
+# sb_fc_dumped) into the build tree; their rows need that fixture.
+set(FC_SHEAR_SET_DIR ${CMAKE_BINARY_DIR}/tests/split_bottom/fcdump)
+set(FC_SHEAR_SET_NAMES sb-tiny-shear-1 sb-tiny-shear-2)
+string(REPLACE ";" "," FC_SHEAR_SET_CSV "${FC_SHEAR_SET_NAMES}")
 file(STRINGS ${FC_MATRIX_TABLE} fc_matrix_lines)
 set(fc_matrix_names "")
 foreach(line IN LISTS fc_matrix_lines)
@@ -38,11 +44,18 @@ foreach(line IN LISTS fc_matrix_lines)
     string(APPEND name .v${k})
   endif()
   list(APPEND fc_matrix_names ${name})
+  set(f_path ${DELASSUS_FCLIB_DIR}/${f_problem}.hdf5)
+  if(f_problem IN_LIST FC_SHEAR_SET_NAMES)
+    set(f_path ${FC_SHEAR_SET_DIR}/${f_problem}.hdf5)
+  endif()
   delassus_test(NAME ${name}
-                COMMAND ${FC_CHECK} --problem ${DELASSUS_FCLIB_DIR}/${f_problem}.hdf5 --solver ${f_solver}
+                COMMAND ${FC_CHECK} --problem ${f_path} --solver ${f_solver}
                         --ranks ${f_ranks} --mpiexec ${MPIEXEC_EXECUTABLE} --rtol ${f_rtol} --max-it ${f_max_it}
                         --expect ${f_expect} "--options=${f_options}" --out ${CMAKE_CURRENT_BINARY_DIR}/matrix
                 LABELS ${label} PROCESSORS ${f_ranks} TIMEOUT 240)
+  if(f_problem IN_LIST FC_SHEAR_SET_NAMES)
+    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED sb_fc_dumped)
+  endif()
 endforeach()
 
 delassus_test(NAME fc-python-residual
@@ -50,6 +63,7 @@ delassus_test(NAME fc-python-residual
               LABELS unit TIMEOUT 60)
 delassus_test(NAME fc-matrix-coverage
               COMMAND ${FC_CHECK} --coverage --table ${FC_MATRIX_TABLE} --fclib-dir ${DELASSUS_FCLIB_DIR}
+                      --generated ${FC_SHEAR_SET_CSV}
               LABELS matrix TIMEOUT 60)
 
 # Under mpiexec -n 2 (besides the ranks = 2 rows of the table): the FCLIB load distributes W so

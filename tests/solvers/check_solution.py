@@ -6,8 +6,8 @@ e = ||r - P_K(r - (u + [mu||u_T||,0,0]))||, asserted against the expected outcom
 
   check_solution.py --delassus-fc EXE --problem P.hdf5 --solver nsgs --rtol 1e-8 --max-it 3000 \
       --expect converges|fails:RESIDUAL [--ranks 2 --mpiexec mpiexec] [--options "-fc_nsgs_omega 1.2"] --out DIR
-  check_solution.py --coverage --table expected.csv --fclib-dir DIR --delassus-fc EXE
-      (every registered solver x every problem has a row)
+  check_solution.py --coverage --table expected.csv --fclib-dir DIR [--generated P1,P2] --delassus-fc EXE
+      (every registered solver x every problem has a row; --generated: problems made at test time)
 """
 import argparse
 import glob
@@ -102,6 +102,7 @@ def check_coverage(args):
     problems = sorted(os.path.splitext(os.path.basename(p))[0] for p in glob.glob(os.path.join(args.fclib_dir, "*.hdf5")))
     if not problems:
         fail(f"no FCLIB problems in {args.fclib_dir}")
+    problems += [p for p in args.generated.split(",") if p]   # made at test time, covered alike
     missing = [f"{s} x {p}" for s in types for p in problems if (s, p) not in have]
     unknown = sorted({r["problem"] for r in rows} - set(problems)) + sorted({r["solver"] for r in rows} - set(types))
     print(f"{len(types)} registered solvers x {len(problems)} problems, {len(rows)} rows")
@@ -128,6 +129,7 @@ def options():
     ap.add_argument("--coverage", action="store_true")
     ap.add_argument("--table")
     ap.add_argument("--fclib-dir")
+    ap.add_argument("--generated", default="", help="names of the problems generated at test time (comma list)")
     return ap
 
 
