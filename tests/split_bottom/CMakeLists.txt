@@ -21,6 +21,9 @@ set_tests_properties(split_bottom.fc_dump PROPERTIES FIXTURES_REQUIRED sb_prepar
 delassus_test(NAME split_bottom.analyze COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_analyze.py
               LABELS system TIMEOUT 240)
 set_tests_properties(split_bottom.analyze PROPERTIES FIXTURES_REQUIRED sb_sheared)
+# bench/lammps/split_bottom.in (bench-shear's LAMMPS peer) on the tiny cell; skipped without lmp.
+delassus_test(NAME split_bottom.lammps COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_lammps.py LABELS system TIMEOUT 240)
+set_tests_properties(split_bottom.lammps PROPERTIES FIXTURES_REQUIRED "sb_prepared;sb_sheared")
 # The provenance records of the sheared cell (two runs: preparation, shear), read by h5dump -a.
 delassus_test(NAME split_bottom.provenance COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_provenance.py
               LABELS system TIMEOUT 120)

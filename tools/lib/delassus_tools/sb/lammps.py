@@ -11,9 +11,10 @@ a packing, sigma = phi Z f / (pi d^2)) and Hertz f = 4/3 E* sqrt(R_eff) delta^(3
 gamma_n gives the damping ratio of a restitution coefficient RESTITUTION at that overlap (linear
 stiffness k = 2 E* sqrt(R_eff delta)), k_t = 2/7 k_n and gamma_t = gamma_n / 2 (LAMMPS' usual
 choices). The time step is 1/STEPS_PER_CONTACT of the contact time pi sqrt(m_eff / k) of the
-smallest grains. (pair_style granular hertz/material with Tsuji damping is the same model in its
+smallest grains. The piston's contacts are undamped (bench/lammps/split_bottom.in says why). (pair_style granular hertz/material with Tsuji damping is the same model in its
 material parameters; it costs ~30% more per pair on this cell.)
 """
+import hashlib
 import math
 import os
 import shlex
@@ -131,7 +132,9 @@ def deck_command(lmp, work, mode, prep_h5, shear_h5, lam=0.0):
     cm = contact_model(p, zp)
     box, pid = write_cell(os.path.join(work, "cell.data"), x, r, kind, zp, p)
     nsteps = shear_steps(lam, p, cm["dt"], SAMPLE_EVERY) if mode == "shear" else 0
-    vals = dict(mode=mode, data=os.path.join(work, "cell.data"), restart=os.path.join(work, "prep.restart"),
+    with open(DECK, "rb") as f:
+        deck = hashlib.sha1(f.read()).hexdigest()[:12]        # a changed deck settles the cell again
+    vals = dict(mode=mode, deck=deck, data=os.path.join(work, "cell.data"), restart=os.path.join(work, "prep.restart"),
                 out=work, kn=cm["kn"], kt=cm["kt"], gn=cm["gn"], gt=cm["gt"], mu=p["mu"], dt=cm["dt"], skin=0.1 * p["r_min"],
                 xlo=box[0], xhi=box[1], zlo=box[2], pid=pid, F_pist=p["pressure"] * p["lx"] * p["ly"],
                 gravity=int(p["gravity"]), g=p["g"], v_shear=p["v_shear"], r_max=p["r_max"], rest_v=REST_V,
