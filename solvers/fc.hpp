@@ -10,7 +10,6 @@
 
 #include <petscmat.h>
 
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -96,8 +95,12 @@ public:
   FCSolver &operator=(const FCSolver &) = delete;
 
   // Reads the common options (-<prefix>rtol, atol, max_it, residual, monitor, view,
-  // warm_start, on_failure) and then the implementation's own.
+  // warm_start, on_failure) and then the implementation's own, in a block of its own.
   PetscErrorCode setFromOptions(const char *prefix = "fc_");
+  // The same inside an options block the caller opened with this prefix
+  // (FCSolverCreateFromOptions), then checkOptions() after its end (ranges, -view).
+  PetscErrorCode setFromOptionsItems(PetscOptionItems *PetscOptionsObject, const char *prefix);
+  PetscErrorCode checkOptions();
   virtual PetscErrorCode setUp(const FCProblem &p) {
     (void)p;
     return PETSC_SUCCESS;
@@ -111,6 +114,7 @@ public:
   const std::string &prefix() const { return prefix_; }
   PetscReal rtol() const { return rtol_; }
   PetscReal atol() const { return atol_; }
+  bool atolGiven() const { return atol_given_; } // -<prefix>atol was in the options
   PetscInt maxIt() const { return max_it_; }
   FCResidualKind residualKind() const { return residual_kind_; }
   bool warmStart() const { return warm_start_; }
@@ -152,6 +156,7 @@ protected:
   MPI_Comm comm_;
   std::string prefix_ = "fc_";
   PetscReal rtol_ = 1e-8, atol_ = 1e-14;
+  PetscBool atol_given_ = PETSC_FALSE;
   PetscInt max_it_ = 10000;
   FCResidualKind residual_kind_ = FCResidualKind::plain;
   bool monitor_ = false, view_ = false, warm_start_ = true, record_history_ = false;
@@ -159,13 +164,17 @@ protected:
   PetscReal t_start_ = 0;
 };
 
-using FCSolverFactory = std::function<std::unique_ptr<FCSolver>(MPI_Comm)>;
+using FCSolverCreateFn = std::unique_ptr<FCSolver> (*)(MPI_Comm);
 
-// The registry. FCRegisterAll() registers every built-in type (fc_register_all.cpp).
-PetscErrorCode FCRegister(const char *name, FCSolverFactory factory);
+// The registry, a PetscFunctionList (FCList) like KSPList. FCRegisterAll() registers every
+// built-in type (fc_register_all.cpp).
+extern PetscFunctionList FCList;
+PetscErrorCode FCRegister(const char *name, FCSolverCreateFn create);
 PetscErrorCode FCRegisterAll();
-std::vector<std::string> FCRegisteredTypes();
-// Creates the solver named by -<prefix>type (default "nsgs") and calls setFromOptions.
+std::vector<std::string> FCRegisteredTypes(); // sorted
+std::string FCRegisteredTypesText();          // the same, space separated (help texts, errors)
+// Creates the solver named by -<prefix>type (default "nsgs", read with PetscOptionsFList so
+// -help lists the types) and reads its options, all in one options block.
 PetscErrorCode FCSolverCreateFromOptions(MPI_Comm comm, const char *prefix,
                                          std::unique_ptr<FCSolver> *solver);
 // Creates a solver of the given type (no options read yet).

@@ -1,27 +1,35 @@
-// The solver registry: name -> factory, like KSPRegister/KSPSetType.
+// The solver registry: a PetscFunctionList of constructors, like KSPList with KSPRegister /
+// KSPSetType; -<prefix>type is read through PetscOptionsFList, so -help lists the choices.
 #include "solvers/fc.hpp"
 
-#include <map>
+#include <algorithm>
 
 namespace delassus {
 
 PetscLogEvent FC_Solve = 0, FC_Residual = 0;
+PetscFunctionList FCList = nullptr;
 
-static std::map<std::string, FCSolverFactory> &registry() {
-  static std::map<std::string, FCSolverFactory> r;
-  return r;
-}
-
-PetscErrorCode FCRegister(const char *name, FCSolverFactory factory) {
+PetscErrorCode FCRegister(const char *name, FCSolverCreateFn create) {
   PetscFunctionBeginUser;
-  registry()[name] = std::move(factory);
+  PetscCall(PetscFunctionListAdd(&FCList, name, create));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 std::vector<std::string> FCRegisteredTypes() {
-  std::vector<std::string> names;
-  for (auto &kv : registry()) names.push_back(kv.first);
-  return names;
+  const char **names = nullptr;
+  int n = 0;
+  std::vector<std::string> types;
+  if (PetscFunctionListGet(FCList, &names, &n)) return types;
+  types.assign(names, names + n);
+  (void)PetscFree(names);
+  std::sort(types.begin(), types.end());
+  return types;
+}
+
+std::string FCRegisteredTypesText() {
+  std::string text;
+  for (const std::string &t : FCRegisteredTypes()) text += (text.empty() ? "" : " ") + t;
+  return text;
 }
 
 PetscErrorCode FCLogEventsRegister() {
@@ -37,28 +45,30 @@ PetscErrorCode FCLogEventsRegister() {
 }
 
 PetscErrorCode FCSolverCreate(MPI_Comm comm, const char *type, std::unique_ptr<FCSolver> *solver) {
+  FCSolverCreateFn create = nullptr;
   PetscFunctionBeginUser;
   PetscCall(FCRegisterAll());
-  auto it = registry().find(type);
-  if (it == registry().end()) {
-    std::string known;
-    for (auto &kv : registry()) known += " " + kv.first;
-    SETERRQ(comm, PETSC_ERR_ARG_UNKNOWN_TYPE, "unknown frictional-contact solver type '%s'; known:%s",
-            type, known.c_str());
-  }
-  *solver = it->second(comm);
+  PetscCall(PetscFunctionListFind(FCList, type, &create));
+  PetscCheck(create, comm, PETSC_ERR_ARG_UNKNOWN_TYPE, "unknown frictional-contact solver type '%s'; known: %s", type,
+             FCRegisteredTypesText().c_str());
+  *solver = create(comm);
   (*solver)->type_ = type;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FCSolverCreateFromOptions(MPI_Comm comm, const char *prefix,
-                                         std::unique_ptr<FCSolver> *solver) {
+// One options block, as KSPSetFromOptions: the type first, then the common and the type's own
+// options of the solver it created.
+PetscErrorCode FCSolverCreateFromOptions(MPI_Comm comm, const char *prefix, std::unique_ptr<FCSolver> *solver) {
   char type[256] = "nsgs";
   PetscFunctionBeginUser;
   PetscCall(FCRegisterAll());
-  PetscCall(PetscOptionsGetString(nullptr, prefix, "-type", type, sizeof(type), nullptr));
+  PetscOptionsBegin(comm, prefix, "Frictional-contact solver options", "FC");
+  PetscCall(PetscOptionsFList("-type", "Frictional-contact solver", "FCSolverCreate", FCList, type, type, sizeof(type),
+                              nullptr));
   PetscCall(FCSolverCreate(comm, type, solver));
-  PetscCall((*solver)->setFromOptions(prefix));
+  PetscCall((*solver)->setFromOptionsItems(PetscOptionsObject, prefix));
+  PetscOptionsEnd();
+  PetscCall((*solver)->checkOptions());
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

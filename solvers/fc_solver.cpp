@@ -24,17 +24,25 @@ const char *FCReasonName(FCReason r) {
 
 PetscErrorCode FCSolver::setFromOptions(const char *prefix) {
   PetscFunctionBeginUser;
+  PetscOptionsBegin(comm_, prefix, "Frictional-contact solver options", "FC");
+  PetscCall(setFromOptionsItems(PetscOptionsObject, prefix));
+  PetscOptionsEnd();
+  PetscCall(checkOptions());
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FCSolver::setFromOptionsItems(PetscOptionItems *PetscOptionsObject, const char *prefix) {
+  PetscFunctionBeginUser;
   prefix_ = prefix ? prefix : "";
   const char *residuals[] = {"plain", "siconos"};
   const char *failures[] = {"continue", "warn", "abort"};
   PetscInt ires = (PetscInt)residual_kind_, ifail = (PetscInt)on_failure_;
   PetscBool monitor = monitor_ ? PETSC_TRUE : PETSC_FALSE, view = view_ ? PETSC_TRUE : PETSC_FALSE;
   PetscBool warm = warm_start_ ? PETSC_TRUE : PETSC_FALSE;
-  PetscOptionsBegin(comm_, prefix_.c_str(), "Frictional-contact solver options", "FC");
   PetscCall(PetscOptionsReal("-rtol", "Tolerance on the scaled natural-map residual", "FCSolver",
                              rtol_, &rtol_, nullptr));
   PetscCall(PetscOptionsReal("-atol", "Tolerance on the unscaled natural-map residual e(r)",
-                             "FCSolver", atol_, &atol_, nullptr));
+                             "FCSolver", atol_, &atol_, &atol_given_));
   PetscCall(PetscOptionsInt("-max_it", "Maximum iterations (sweeps, Newton steps)", "FCSolver",
                             max_it_, &max_it_, nullptr));
   PetscCall(PetscOptionsEList("-residual", "Scaling of the residual", "FCSolver", residuals, 2,
@@ -55,7 +63,11 @@ PetscErrorCode FCSolver::setFromOptions(const char *prefix) {
   view_ = view;
   warm_start_ = warm;
   PetscCall(setFromOptionsImpl(PetscOptionsObject));
-  PetscOptionsEnd();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FCSolver::checkOptions() {
+  PetscFunctionBeginUser;
   PetscCheck(rtol_ >= 0 && atol_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-%srtol and -%satol must be non-negative (got %g, %g)", prefix_.c_str(),
              prefix_.c_str(), (double)rtol_, (double)atol_);

@@ -34,8 +34,8 @@ protected:
     if (!FC_Fallback_Stage)
       PetscCall(PetscLogEventRegister("FCFallbackStage", MAT_CLASSID, &FC_Fallback_Stage));
     PetscOptionsHeadBegin(PetscOptionsObject, "Fallback chain options");
-    PetscCall(PetscOptionsStringArray("-fallback_types", "Solvers tried in turn (comma separated)",
-                                      "FCFallback", names, &n, &set));
+    const std::string help = "Solvers tried in turn (comma separated; of: " + FCRegisteredTypesText() + ")";
+    PetscCall(PetscOptionsStringArray("-fallback_types", help.c_str(), "FCFallback", names, &n, &set));
     PetscOptionsHeadEnd();
     if (set) {
       types_.clear();

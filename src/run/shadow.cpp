@@ -15,8 +15,9 @@ PetscErrorCode ShadowSolvers::setFromOptions(const FCSolver &primary, Output *ou
   primary_ = &primary;
   out_ = out;
   PetscOptionsBegin(PETSC_COMM_WORLD, "fc_shadow_", "Shadow solvers", "FC");
-  PetscCall(PetscOptionsString("-types", "Solvers that also solve every step's problem (comma list), never fed back",
-                               "ShadowSolvers", list, list, sizeof(list), &set));
+  const std::string help = "Solvers that also solve every step's problem (comma list; of: " + FCRegisteredTypesText() +
+                           "), never fed back";
+  PetscCall(PetscOptionsString("-types", help.c_str(), "ShadowSolvers", list, list, sizeof(list), &set));
   PetscOptionsEnd();
   std::string all = list;
   for (size_t at = 0; at < all.size();) {
@@ -36,10 +37,8 @@ PetscErrorCode ShadowSolvers::setFromOptions(const FCSolver &primary, Output *ou
     s.solver->setRecordHistory(false);
     s.solver->setOnFailure(FCOnFailure::cont);
     const std::string prefix = "fc_shadow_" + type + "_";
-    PetscBool has_atol;
-    PetscCall(PetscOptionsHasName(nullptr, prefix.c_str(), "-atol", &has_atol));
-    s.own_atol = has_atol;
     PetscCall(s.solver->setFromOptions(prefix.c_str()));
+    s.own_atol = s.solver->atolGiven();
     shadows_.push_back(std::move(s));
   }
   PetscFunctionReturn(PETSC_SUCCESS);
