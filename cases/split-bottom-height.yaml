@@ -5,7 +5,7 @@
 #     build/delassus -options_file_yaml cases/split-bottom-height.yaml -sb_height $H \
 #       -output_dir runs/split-bottom-height/H$H
 #   done
-# and the gravity series with -sb_gravity (p = 25 Pa) and another -output_dir; then
+# and the gravity series with -world_gravity 0,0,-9.81 (p = 25 Pa) and another -output_dir; then
 #   tools/sb-analyze runs/split-bottom-height/*/run.h5
 case_type: split_bottom
 case_name: split-bottom-height

@@ -6,6 +6,7 @@ case_name: split-bottom-ref-gravity
 # Time step and solver tolerances: why these values, see cases/split-bottom-small.yaml.
 world:
   dt: 2e-3
+  gravity: 0,0,-9.81   # the split-bottom case switches it on after the compression
 sb:
   prepare_dt: 5e-4
   prepare_fc_atol: 9.8e-4
@@ -14,7 +15,6 @@ sb:
   ly: 0.025
   n: 10000
   pressure: 25
-  gravity: true
   preshear_lambda: 60
   window_lambda: 10
   windows: 6

@@ -1,8 +1,7 @@
 // The solver registry: a PetscFunctionList of constructors, like KSPList with KSPRegister /
 // KSPSetType; -<prefix>type is read through PetscOptionsFList, so -help lists the choices.
 #include "solvers/fc.hpp"
-
-#include <algorithm>
+#include "solvers/function_list.hpp"
 
 namespace delassus {
 
@@ -15,22 +14,9 @@ PetscErrorCode FCRegister(const char *name, FCSolverCreateFn create) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-std::vector<std::string> FCRegisteredTypes() {
-  const char **names = nullptr;
-  int n = 0;
-  std::vector<std::string> types;
-  if (PetscFunctionListGet(FCList, &names, &n)) return types;
-  types.assign(names, names + n);
-  (void)PetscFree(names);
-  std::sort(types.begin(), types.end());
-  return types;
-}
+std::vector<std::string> FCRegisteredTypes() { return FunctionListNames(FCList); }
 
-std::string FCRegisteredTypesText() {
-  std::string text;
-  for (const std::string &t : FCRegisteredTypes()) text += (text.empty() ? "" : " ") + t;
-  return text;
-}
+std::string FCRegisteredTypesText() { return FunctionListText(FCList); }
 
 PetscErrorCode FCLogEventsRegister() {
   static bool done = false;

@@ -79,6 +79,15 @@ void PrintOnce(MPI_Comm comm, const char *prog, const std::string &msg) {
   std::fflush(stderr);
 }
 
+PetscErrorCode ReadProgramOptions(PetscBool *traceback) {
+  PetscFunctionBeginUser;
+  PetscOptionsBegin(PETSC_COMM_WORLD, "delassus_", "Program frame", "RunProgram");
+  PetscCall(PetscOptionsBool("-traceback", "Errors as PETSc tracebacks instead of one line", "RunProgram", *traceback,
+                             traceback, nullptr));
+  PetscOptionsEnd();
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 // Under mpiexec every rank checks the same case file; rank 0 speaks for them.
 bool FirstRank() {
   for (const char *var : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"})
@@ -104,7 +113,7 @@ int RunProgram(int argc, char **argv, const char *help, PetscErrorCode (*body)()
   MPI_Comm agree;
   if (MPI_Comm_dup(PETSC_COMM_WORLD, &agree)) return 1;
   PetscBool traceback = PETSC_FALSE;
-  (void)PetscOptionsGetBool(nullptr, nullptr, "-delassus_traceback", &traceback, nullptr);
+  if (ReadProgramOptions(&traceback)) return 1;
   PetscMPIInt error_comm_size = 1;
   if (!traceback) (void)PetscPushErrorHandler(RecordErrorComm, &error_comm_size);
   const PetscErrorCode ierr = body();

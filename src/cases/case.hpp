@@ -1,12 +1,11 @@
 // A case builds the world from its options and may steer the run (stages, measurements).
-// Cases are registered by name like solvers and chosen with -case_type.
+// Cases are registered by name like solvers (a PetscFunctionList) and chosen with -case_type.
 #pragma once
 
 #include "io/output.hpp"
 #include "engine/step.hpp"
 #include "engine/world.hpp"
 
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,7 +15,11 @@ namespace delassus {
 class Case {
 public:
   virtual ~Case() = default;
-  // Reads the case's own options and builds the bodies (after the -world_ options are set).
+  // Reads the case's own options inside options blocks, with no side effect but on the
+  // options database (deprecated names replaced): -help runs this and stops. Runs before the
+  // -world_ options are read.
+  virtual PetscErrorCode setFromOptions() = 0;
+  // Checks what setFromOptions read and builds the bodies (after the -world_ options are set).
   virtual PetscErrorCode build(World *w) = 0;
   // Before each step: stage switches; *stop ends the run after this point.
   virtual PetscErrorCode beforeStep(World *w, bool *stop) {
@@ -57,18 +60,17 @@ public:
   std::string name;
 };
 
-using CaseFactory = std::function<std::unique_ptr<Case>()>;
-PetscErrorCode CaseRegister(const char *name, CaseFactory f);
+using CaseCreateFn = std::unique_ptr<Case> (*)();
+extern PetscFunctionList CaseList;
+PetscErrorCode CaseRegister(const char *name, CaseCreateFn create);
 PetscErrorCode CaseRegisterAll();
-PetscErrorCode CaseCreate(const char *name, std::unique_ptr<Case> *c);
+// The case named by -case_type (default spheres, read with PetscOptionsFList) and its name
+// -case_name (default the type) for the output directory and the run file.
+PetscErrorCode CaseCreateFromOptions(std::unique_ptr<Case> *c, std::string *name);
 
 // Options shared by cases: -world_dt, -world_gravity, -world_alert, -world_mu, ...
 PetscErrorCode WorldSetFromOptions(World *w);
 // Validates a built world: positive radii and masses, mu >= 0, overlaps within tolerance.
 PetscErrorCode WorldValidate(const World &w);
-
-// Reads a list option: returns false when absent, errors when present with a wrong length.
-PetscErrorCode OptionsGetRealList(const char *name, PetscInt expected_multiple, std::vector<PetscReal> *v,
-                                  bool *found);
 
 } // namespace delassus

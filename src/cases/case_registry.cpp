@@ -1,9 +1,9 @@
 #include "cases/case.hpp"
 
 #include "engine/detect.hpp"
+#include "solvers/function_list.hpp"
 
 #include <cmath>
-#include <map>
 
 namespace delassus {
 
@@ -11,14 +11,12 @@ std::unique_ptr<Case> CaseCreate_spheres();
 std::unique_ptr<Case> CaseCreate_packing();
 std::unique_ptr<Case> CaseCreate_split_bottom();
 
-static std::map<std::string, CaseFactory> &cases() {
-  static std::map<std::string, CaseFactory> m;
-  return m;
-}
+PetscFunctionList CaseList = nullptr;
 
-PetscErrorCode CaseRegister(const char *name, CaseFactory f) {
-  cases()[name] = std::move(f);
-  return PETSC_SUCCESS;
+PetscErrorCode CaseRegister(const char *name, CaseCreateFn create) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscFunctionListAdd(&CaseList, name, create));
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode CaseRegisterAll() {
@@ -32,40 +30,24 @@ PetscErrorCode CaseRegisterAll() {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode CaseCreate(const char *name, std::unique_ptr<Case> *c) {
+PetscErrorCode CaseCreateFromOptions(std::unique_ptr<Case> *c, std::string *name) {
+  char type[64] = "spheres", cname[256] = "";
+  PetscBool named;
+  CaseCreateFn create = nullptr;
   PetscFunctionBeginUser;
   PetscCall(CaseRegisterAll());
-  auto it = cases().find(name);
-  if (it == cases().end()) {
-    std::string known;
-    for (auto &kv : cases()) known += " " + kv.first;
-    SETERRQ(PETSC_COMM_WORLD, PETSC_ERR_ARG_UNKNOWN_TYPE, "unknown -case_type '%s'; known:%s", name, known.c_str());
-  }
-  *c = it->second();
-  (*c)->name = name;
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-PetscErrorCode OptionsGetRealList(const char *name, PetscInt multiple, std::vector<PetscReal> *v, bool *found) {
-  PetscFunctionBeginUser;
-  PetscInt n = 0;
-  PetscBool flg;
-  PetscCall(PetscOptionsHasName(nullptr, nullptr, name, &flg));
-  *found = flg;
-  v->clear();
-  if (!flg) PetscFunctionReturn(PETSC_SUCCESS);
-  // Options are strings: size the buffer by counting commas.
-  std::vector<char> buf(1 << 20);
-  PetscCall(PetscOptionsGetString(nullptr, nullptr, name, buf.data(), buf.size(), &flg));
-  const char *str = buf.data();
-  PetscCheck(str[0], PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONG, "option %s needs a comma-separated list of numbers", name);
-  n = 1;
-  for (const char *p = str; *p; p++) n += *p == ',';
-  v->resize(n);
-  PetscCall(PetscOptionsGetRealArray(nullptr, nullptr, name, v->data(), &n, &flg));
-  v->resize(n);
-  PetscCheck(multiple <= 1 || n % multiple == 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_SIZ,
-             "option %s has %" PetscInt_FMT " numbers; expected a multiple of %" PetscInt_FMT, name, n, multiple);
+  PetscOptionsBegin(PETSC_COMM_WORLD, "case_", "Case", "Case");
+  PetscCall(PetscOptionsFList("-type", "What is simulated", "CaseCreateFromOptions", CaseList, type, type, sizeof(type),
+                              nullptr));
+  PetscCall(PetscOptionsString("-name", "Name of the run (default: the type): runs/<name> unless -output_dir",
+                               "CaseCreateFromOptions", cname, cname, sizeof(cname), &named));
+  PetscOptionsEnd();
+  PetscCall(PetscFunctionListFind(CaseList, type, &create));
+  PetscCheck(create, PETSC_COMM_WORLD, PETSC_ERR_ARG_UNKNOWN_TYPE, "unknown -case_type '%s'; known: %s", type,
+             FunctionListText(CaseList).c_str());
+  *c = create();
+  (*c)->name = type;
+  *name = named && cname[0] ? cname : type;
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

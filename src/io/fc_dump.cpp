@@ -9,13 +9,12 @@ namespace delassus {
 
 FCDump::~FCDump() { (void)VecDestroy(&guess_); }
 
-PetscErrorCode FCDump::setFromOptions() {
-  PetscInt steps[1024], n = 1024;
+PetscErrorCode FCDump::setFromOptions(const std::string &output_dir) {
+  PetscInt steps[1024] = {0}, n = 1024;
   PetscBool set;
   char dir[PETSC_MAX_PATH_LEN];
   PetscFunctionBeginUser;
-  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-output_dir", dir, sizeof(dir), &set));
-  if (!set) PetscCall(PetscStrncpy(dir, ".", sizeof(dir)));
+  PetscCall(PetscStrncpy(dir, output_dir.c_str(), sizeof(dir)));
   PetscOptionsBegin(PETSC_COMM_WORLD, "fc_", "Dumping time steps as FCLIB files", "FCDump");
   PetscCall(PetscOptionsIntArray("-dump_steps", "Steps to dump (comma list)", "FCDump", steps, &n, &set));
   PetscCall(PetscOptionsInt("-dump_every", "Dump every k-th step (0: none)", "FCDump", every_, &every_, nullptr));

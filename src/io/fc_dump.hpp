@@ -20,8 +20,8 @@ public:
   FCDump(const FCDump &) = delete;
   FCDump &operator=(const FCDump &) = delete;
 
-  // Reads -fc_dump_steps, -fc_dump_every, -fc_dump_dir (default: -output_dir if given, else ".").
-  PetscErrorCode setFromOptions();
+  // Reads -fc_dump_steps, -fc_dump_every, -fc_dump_dir (default: the run's output directory).
+  PetscErrorCode setFromOptions(const std::string &output_dir);
   bool wants(PetscInt step) const;
   // Before the solve of step n: keeps a copy of the warm-start r when n is dumped.
   PetscErrorCode beforeSolve(PetscInt step, const FCProblem &p, Vec r) override;

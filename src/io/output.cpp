@@ -249,17 +249,16 @@ PetscErrorCode Output::close() {
     for (hsize_t k = 0; k < m; k++) v[k] = (double)get(ts_[k]);
     return H5WriteDoubles(g, name, {m}, v.data());
   };
-  std::vector<int> ints(m);
-  for (hsize_t k = 0; k < m; k++) ints[k] = (int)ts_[k].step;
-  PetscCall(H5WriteInts(g, "step", {m}, ints.data()));
-  for (hsize_t k = 0; k < m; k++) ints[k] = (int)ts_[k].n_contacts;
-  PetscCall(H5WriteInts(g, "n_contacts", {m}, ints.data()));
-  for (hsize_t k = 0; k < m; k++) ints[k] = (int)ts_[k].n_closed;
-  PetscCall(H5WriteInts(g, "n_closed", {m}, ints.data()));
-  for (hsize_t k = 0; k < m; k++) ints[k] = (int)ts_[k].fc_iterations;
-  PetscCall(H5WriteInts(g, "fc_iterations", {m}, ints.data()));
-  for (hsize_t k = 0; k < m; k++) ints[k] = ts_[k].fc_reason;
-  PetscCall(H5WriteInts(g, "fc_reason", {m}, ints.data()));
+  auto int_series = [&](const char *name, auto get) -> PetscErrorCode {
+    std::vector<int> v(m);
+    for (hsize_t k = 0; k < m; k++) v[k] = (int)get(ts_[k]);
+    return H5WriteInts(g, name, {m}, v.data());
+  };
+  PetscCall(int_series("step", [](const StepRecord &r) { return r.step; }));
+  PetscCall(int_series("n_contacts", [](const StepRecord &r) { return r.n_contacts; }));
+  PetscCall(int_series("n_closed", [](const StepRecord &r) { return r.n_closed; }));
+  PetscCall(int_series("fc_iterations", [](const StepRecord &r) { return r.fc_iterations; }));
+  PetscCall(int_series("fc_reason", [](const StepRecord &r) { return r.fc_reason; }));
   PetscCall(series("t", [](const StepRecord &r) { return r.t; }));
   PetscCall(series("lambda", [](const StepRecord &r) { return r.lambda; }));
   PetscCall(series("piston_z", [](const StepRecord &r) { return r.piston_z; }));

@@ -29,7 +29,7 @@ struct RunControl {
   PetscBool until_rest = PETSC_FALSE;
 };
 
-PetscErrorCode RunControlFromOptions(RunControl *rc, bool case_ends_run) {
+PetscErrorCode RunControlFromOptions(RunControl *rc) {
   PetscFunctionBeginUser;
   PetscOptionsBegin(PETSC_COMM_WORLD, "run_", "Run control", "Run");
   PetscCall(PetscOptionsInt("-steps", "Number of steps (-1: not a limit)", "Run", rc->steps, &rc->steps, nullptr));
@@ -49,6 +49,11 @@ PetscErrorCode RunControlFromOptions(RunControl *rc, bool case_ends_run) {
   PetscOptionsEnd();
   PetscCheck(rc->rest_max_steps > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-run_rest_max_steps must be positive, got %" PetscInt_FMT, rc->rest_max_steps);
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode RunControlCheckEnd(const RunControl *rc, bool case_ends_run) {
+  PetscFunctionBeginUser;
   PetscCheck(case_ends_run || rc->steps >= 0 || rc->t_end > 0 || rc->until_rest, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
              "the run has no end: give -run_steps, -run_t_end or -run_until_rest");
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -175,44 +180,46 @@ PetscErrorCode RequireOneRank() {
 } // namespace
 
 PetscErrorCode RunMain() {
-  char type[64] = "spheres";
   PetscFunctionBeginUser;
   // Past a file-size limit (ulimit -f) a write must fail with EFBIG, to be reported, rather
   // than kill the run with SIGXFSZ.
   std::signal(SIGXFSZ, SIG_IGN);
-  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case_type", type, sizeof(type), nullptr));
+  // Every object reads its options first, with no side effect, so that -help lists them all
+  // (the case's for the case given) and stops before any work.
   std::unique_ptr<Case> cs;
-  PetscCall(CaseCreate(type, &cs));
-  char cname[256];
-  PetscCall(PetscStrncpy(cname, type, sizeof(cname)));
-  PetscCall(PetscOptionsGetString(nullptr, nullptr, "-case_name", cname, sizeof(cname), nullptr));
-
+  std::string cname;
+  PetscCall(CaseCreateFromOptions(&cs, &cname));
+  PetscCall(cs->setFromOptions()); // before the world's: it may replace deprecated names by -world_ ones
   World w;
   PetscCall(WorldSetFromOptions(&w));
-  PetscCall(cs->build(&w));
-  w.numberDofs();
-  PetscCall(WorldValidate(w));
-
   Stepper st(&w);
   PetscCall(st.setUp());
-  FCDump dump; // -fc_dump_steps / -fc_dump_every: FCLIB files of chosen steps
-  PetscCall(dump.setFromOptions());
-  st.addObserver(&dump);
-  CrashObserver crash;
-  st.addObserver(&crash);
   Output out;
   PetscCall(out.setFromOptions(cname));
+  FCDump dump; // -fc_dump_steps / -fc_dump_every: FCLIB files of chosen steps
+  PetscCall(dump.setFromOptions(out.dir()));
   ShadowSolvers shadows; // -fc_shadow_types: other solvers on every step's problem, not fed back
   PetscCall(shadows.setFromOptions(st.solver(), &out));
-  st.addObserver(&shadows);
   RunControl rc;
-  PetscCall(RunControlFromOptions(&rc, cs->endsRun()));
+  PetscCall(RunControlFromOptions(&rc));
   CheckpointControl cc;
   PetscCall(CheckpointControlFromOptions(out.dir(), &cc));
   bool overwrite;
   PetscCall(OutputOverwriteFromOptions(&overwrite));
+  PetscBool help;
+  PetscCall(PetscOptionsHasHelp(nullptr, &help));
+  if (help) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(CheckOptionsUsed());
+  PetscCall(RunControlCheckEnd(&rc, cs->endsRun()));
   PetscCall(RequireOneRank());
+
+  PetscCall(cs->build(&w));
+  w.numberDofs();
+  PetscCall(WorldValidate(w));
+  st.addObserver(&dump);
+  CrashObserver crash;
+  st.addObserver(&crash);
+  st.addObserver(&shadows);
 
   cc.step0 = w.step;
   if (cc.restart) {
@@ -228,7 +235,7 @@ PetscErrorCode RunMain() {
   // too (and a branch restarted from another directory is restartable from its own).
   if (cc.enabled && (!cc.restart || cc.restart_dir != cc.dir)) PetscCall(CheckpointSave(&cc, w, &out, *cs));
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: case %s, %" PetscInt_FMT " spheres, %zu planes%s, dt %g s, solver %s -> %s\n",
-                        cname, w.s.size(), w.planes.size(), w.piston.active ? ", piston" : "", w.par.dt,
+                        cname.c_str(), w.s.size(), w.planes.size(), w.piston.active ? ", piston" : "", w.par.dt,
                         st.solver().type().c_str(), out.path().c_str()));
   const double wall0 = MPI_Wtime();
   double last_progress = wall0;

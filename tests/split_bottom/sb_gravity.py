@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Gravity after compression (restart from the prepared tiny cell with -sb_gravity, p = 25 Pa):
+"""Gravity after compression (restart from the prepared tiny cell with -world_gravity 0,0,-9.81, p = 25 Pa):
 at rest the bottom and side walls carry the piston load plus the weight of the grains exactly,
 and during the shear on average (3%);
 sigma_zz grows linearly with depth with the slope of the bulk weight, phi rho g."""
@@ -16,7 +16,7 @@ from sbtest import PREP, TINY, WORK, run, timeseries
 class Gravity(harness.TestCase):
     def test_gravity(self):
         d = os.path.join(WORK, "gravity")
-        run(d, ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-output_dir", "out", "-sb_gravity"])
+        run(d, ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-output_dir", "out", "-world_gravity", "0,0,-9.81"])
         path = f"{d}/out/run.h5"
         ts = timeseries(path)
         lx, ly, p, g, rho = 0.016, 0.006, 25.0, 9.81, 2400.0

@@ -7,3 +7,4 @@ foreach(case sphere-at-rest column sliding incline dt-convergence collision peri
 endforeach()
 delassus_test(NAME verification.bad-input COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/bad_input.py
               LABELS system)
+delassus_test(NAME verification.help COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/help.py LABELS system)

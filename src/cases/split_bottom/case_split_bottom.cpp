@@ -1,16 +1,16 @@
 // -case_type split_bottom: the linear split-bottom shear cell and its preparation stages
 //   compress  the gas under the piston until at rest. A gas offers no resistance, so the
-//             piston is governed: mass m = max(-sb_piston_mass, F_pist dt / v_c) and force
+//             piston is governed: mass m = max(-piston_mass, F_pist dt / v_c) and force
 //             min(F_pist, m (v_z + v_c) / dt) with v_c = -sb_compress_velocity, i.e. in free fall
 //             it moves at exactly v_c (carrying the momentum of one step's load, F_pist dt) and
 //             at rest it pushes with the full F_pist. At rest, tested on blocks of -sb_rest_steps steps:
-//             |mean piston velocity over the block| < -sb_rest_velocity, block mean of
+//             |mean piston velocity over the block| < -sb_rest_piston_velocity, block mean of
 //             |contact force on the piston - its load| < -sb_rest_force_tol x load, and the
 //             r.m.s. grain speed sqrt(2 E_kin,trans / M) < -sb_rest_grain_velocity at every step
 //             of the block (rattlers never stop without gravity: hence a bound, not zero);
 //             Compress and settle run with -sb_prepare_dt (default -world_dt) and the solver
 //             tolerance -sb_prepare_fc_atol (default -fc_atol).
-//   settle    (with -sb_gravity) gravity on, piston load p lx ly (its own weight included),
+//   settle    (with -world_gravity 0,0,-g) gravity on, piston load p lx ly (its own weight included),
 //             until at rest by the same criterion;
 //   preshear  glued grains move with -/+ v_shear e_y; lambda = 2 v_shear (t - t_shear) / R_max;
 //   measure   -sb_windows windows of -sb_window_lambda, fields averaged per window (fields.hpp).
@@ -40,11 +40,11 @@ const char *StageName(int s) {
 
 class CaseSplitBottom : public Case {
 public:
+  PetscErrorCode setFromOptions() override { return SBParamsFromOptions(&p_); }
+
   PetscErrorCode build(World *w) override {
     PetscFunctionBeginUser;
-    PetscCall(SBParamsFromOptions(&p_));
-    PetscCheck(w->par.gravity.norm() == 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP,
-               "-case_type split_bottom switches gravity itself: use -sb_gravity, not -world_gravity");
+    PetscCall(SBParamsComplete(&p_, w->par.gravity));
     PetscCall(SBBuildCell(p_, w, &roles_, &gas_height_));
     shear_dt_ = w->par.dt;
     if (p_.prepare_dt <= 0) p_.prepare_dt = shear_dt_;
@@ -124,15 +124,15 @@ public:
       }
       if (++block_steps_ > p_.rest_steps) {
         const double vp = (h - block_z0_) / (w.t - block_t0_), ferr = block_ferr_ / p_.rest_steps;
-        rest_ = std::fabs(vp) < p_.rest_velocity && ferr < p_.rest_force_tol && block_vmax_ < p_.rest_grain_velocity;
+        rest_ = std::fabs(vp) < p_.rest_piston_velocity && ferr < p_.rest_force_tol && block_vmax_ < p_.rest_grain_velocity;
         last_vp_ = vp, last_ferr_ = ferr, last_vmax_ = block_vmax_;
         block_steps_ = 0;
         PetscCheck(rest_ || stage_steps_ <= p_.rest_max_steps, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED,
                    "split_bottom: the %s stage did not come to rest within %" PetscInt_FMT
                    " steps (last block: mean piston velocity %.3g m/s, force error %.3g, max v_rms %.3g m/s; "
-                   "-sb_rest_velocity %g, -sb_rest_force_tol %g, -sb_rest_grain_velocity %g, -sb_rest_max_steps)",
+                   "-sb_rest_piston_velocity %g, -sb_rest_force_tol %g, -sb_rest_grain_velocity %g, -sb_rest_max_steps)",
                    stage_ == compress ? "compress" : "settle", p_.rest_max_steps, vp, ferr, block_vmax_,
-                   p_.rest_velocity, p_.rest_force_tol, p_.rest_grain_velocity);
+                   p_.rest_piston_velocity, p_.rest_force_tol, p_.rest_grain_velocity);
       }
     } else if (stage_ == measure) {
       fields_.addStep(w);

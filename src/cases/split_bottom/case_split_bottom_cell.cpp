@@ -1,6 +1,7 @@
 // The split-bottom cell's options and geometry: glued layers, back-stop planes, gas, piston.
 #include "cases/split_bottom/case_split_bottom.hpp"
 
+#include "cases/case_common.hpp"
 #include "cases/gas.hpp"
 
 #include <algorithm>
@@ -19,12 +20,38 @@ double SBParams::meanGrainVolume() const {
   return 4.0 / 3.0 * M_PI * r3;
 }
 
-PetscErrorCode SBParamsFromOptions(SBParams *p) {
-  const char *stops[] = {"none", "compressed", "prepared", "preshear"};
-  PetscInt istop = (PetscInt)p->stop_after;
-  PetscBool fn, fh, fp, fend, fdx, fdz, fm;
+namespace {
+
+// Old names of options that shadowed general ones, replaced in the options database (so the
+// run file records the new ones) with one warning each.
+PetscErrorCode SBReplaceDeprecated() {
+  PetscBool gravity = PETSC_FALSE, fgrav, fg;
+  PetscReal g = 9.81;
   PetscFunctionBeginUser;
-  PetscOptionsBegin(PETSC_COMM_WORLD, "sb_", "Linear split-bottom shear cell (lengths in m, SI units)", "Case");
+  PetscOptionsBegin(PETSC_COMM_WORLD, nullptr, "Deprecated split-bottom options", "Case");
+  PetscCall(PetscOptionsDeprecated("-sb_piston_mass", "-piston_mass", "2026-12", nullptr));
+  PetscCall(PetscOptionsDeprecated("-sb_rest_velocity", "-sb_rest_piston_velocity", "2026-12",
+                                   "It bounds the piston's mean velocity; -run_rest_velocity is another test."));
+  PetscCall(PetscOptionsBool("-sb_gravity", "Deprecated: use -world_gravity 0,0,-g", "Case", gravity, &gravity, &fgrav));
+  PetscCall(PetscOptionsReal("-sb_g", "Deprecated: use -world_gravity 0,0,-g", "Case", g, &g, &fg));
+  PetscOptionsEnd();
+  if (!fgrav && !fg) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: -sb_gravity and -sb_g are deprecated: use -world_gravity 0,0,%g "
+                        "(the split-bottom case switches it on after the compression)\n", -g));
+  PetscCall(PetscOptionsClearValue(nullptr, "-sb_gravity"));
+  PetscCall(PetscOptionsClearValue(nullptr, "-sb_g"));
+  if (!gravity) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscBool world;
+  PetscCall(PetscOptionsHasName(nullptr, nullptr, "-world_gravity", &world));
+  PetscCheck(!world, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP, "give -world_gravity alone, without the deprecated -sb_gravity");
+  char value[64];
+  PetscCall(PetscSNPrintf(value, sizeof(value), "0,0,%.17g", -g));
+  PetscCall(PetscOptionsSetValue(nullptr, "-world_gravity", value));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SBCellOptions(PetscOptionItems *PetscOptionsObject, SBParams *p) {
+  PetscFunctionBeginUser;
   PetscCall(PetscOptionsReal("-r_max", "Largest grain radius R_max (m)", "Case", p->r_max, &p->r_max, nullptr));
   p->r_min = 0.8 * p->r_max;
   PetscCall(PetscOptionsReal("-r_min", "Smallest grain radius (m; default 0.8 R_max)", "Case", p->r_min, &p->r_min,
@@ -36,33 +63,34 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
   PetscCall(PetscOptionsReal("-lx", "Width between the rough side walls, split at lx/2 (m)", "Case", p->lx, &p->lx,
                              nullptr));
   PetscCall(PetscOptionsReal("-ly", "Periodic length along the shear direction y (m)", "Case", p->ly, &p->ly, nullptr));
-  PetscCall(PetscOptionsInt("-n", "Number of grains (0: from -sb_height)", "Case", p->n, &p->n, &fn));
+  PetscCall(PetscOptionsInt("-n", "Number of grains (0: from -sb_height)", "Case", p->n, &p->n, &p->n_set));
   PetscCall(PetscOptionsReal("-height", "Filling height H above the rough bottom (m), gives N with -sb_phi_estimate",
-                             "Case", p->height, &p->height, &fh));
+                             "Case", p->height, &p->height, &p->height_set));
   PetscCall(PetscOptionsReal("-phi_estimate", "Packing fraction expected after compression (for N from H)", "Case",
                              p->phi_estimate, &p->phi_estimate, nullptr));
   PetscCall(PetscOptionsReal("-density", "Grain density (kg/m^3)", "Case", p->density, &p->density, nullptr));
-  PetscCall(PetscOptionsReal("-v_shear", "Speed of each bottom half and side wall (m/s)", "Case", p->v_shear,
-                             &p->v_shear, nullptr));
-  PetscCall(PetscOptionsBool("-gravity", "Switch gravity on after the compression", "Case", p->gravity, &p->gravity,
-                             nullptr));
-  PetscCall(PetscOptionsReal("-g", "Gravitational acceleration when -sb_gravity (m/s^2)", "Case", p->g, &p->g, nullptr));
-  PetscCall(PetscOptionsReal("-pressure", "Piston pressure p, F_pist = p lx ly (Pa; default 500, 25 with gravity)",
-                             "Case", p->pressure, &p->pressure, &fp));
   PetscCall(PetscOptionsInt("-seed", "Random seed of the gas and the glued layers", "Case", p->seed, &p->seed, nullptr));
   PetscCall(PetscOptionsReal("-gas_fraction", "Packing fraction of the initial gas (sets its height)", "Case",
                              p->gas_fraction, &p->gas_fraction, nullptr));
-  PetscCall(PetscOptionsReal("-piston_mass", "Piston mass (kg; default 5% of one grain layer, rho phi lx ly 2 R_max)",
-                             "Case", p->piston_mass, &p->piston_mass, &fm));
-  PetscCall(PetscOptionsReal("-prepare_dt", "Time step of the compress and settle stages (s; 0: -world_dt)", "Case",
-                             p->prepare_dt, &p->prepare_dt, nullptr));
-  PetscCall(PetscOptionsReal("-prepare_fc_atol", "Solver tolerance -fc_atol of the compress and settle stages (0: "
-                             "-fc_atol); the rest test on the grain speed needs a tighter one than shearing",
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The preparation: load, compression and the rest test that ends it.
+PetscErrorCode SBPrepareOptions(PetscOptionItems *PetscOptionsObject, SBParams *p) {
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsReal("-pressure", "Piston pressure p, F_pist = p lx ly (Pa; default 500, 25 with gravity)",
+                             "Case", p->pressure, &p->pressure, &p->pressure_set));
+  // A stage option, not a second -world_dt: the preparation's step is a numerical device (the
+  // gas only has to come to rest), the shear's is the physics measured.
+  PetscCall(PetscOptionsReal("-prepare_dt", "Time step of the compress and settle stages, in place of -world_dt "
+                             "(s; 0: -world_dt)", "Case", p->prepare_dt, &p->prepare_dt, nullptr));
+  PetscCall(PetscOptionsReal("-prepare_fc_atol", "Solver tolerance of the compress and settle stages, in place of "
+                             "-fc_atol (0: -fc_atol); the rest test on the grain speed needs a tighter one than shearing",
                              "Case", p->prepare_fc_atol, &p->prepare_fc_atol, nullptr));
   PetscCall(PetscOptionsReal("-compress_velocity", "Speed of the governed piston while compressing the gas (m/s)", "Case",
                              p->compress_velocity, &p->compress_velocity, nullptr));
-  PetscCall(PetscOptionsReal("-rest_velocity", "At rest: |mean piston velocity| over a block of -sb_rest_steps below "
-                             "this (m/s)", "Case", p->rest_velocity, &p->rest_velocity, nullptr));
+  PetscCall(PetscOptionsReal("-rest_piston_velocity", "At rest: |mean piston velocity| over a block of -sb_rest_steps "
+                             "below this (m/s)", "Case", p->rest_piston_velocity, &p->rest_piston_velocity, nullptr));
   PetscCall(PetscOptionsReal("-rest_grain_velocity", "At rest: r.m.s. grain speed (rattlers included) below this "
                              "throughout the block (m/s)", "Case", p->rest_grain_velocity, &p->rest_grain_velocity,
                              nullptr));
@@ -72,37 +100,62 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
                             nullptr));
   PetscCall(PetscOptionsInt("-rest_max_steps", "Error when a stage has not come to rest within this many steps", "Case",
                             p->rest_max_steps, &p->rest_max_steps, nullptr));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The shear and its measurement windows.
+PetscErrorCode SBShearOptions(PetscOptionItems *PetscOptionsObject, SBParams *p) {
+  const char *stops[] = {"none", "compressed", "prepared", "preshear"};
+  PetscInt istop = (PetscInt)p->stop_after;
+  PetscFunctionBeginUser;
+  PetscCall(PetscOptionsReal("-v_shear", "Speed of each bottom half and side wall (m/s)", "Case", p->v_shear,
+                             &p->v_shear, nullptr));
   PetscCall(PetscOptionsReal("-preshear_lambda", "Shear displacement lambda = 2 v_shear t / R_max before measuring",
                              "Case", p->preshear_lambda, &p->preshear_lambda, nullptr));
   PetscCall(PetscOptionsReal("-window_lambda", "Length of each measurement window in lambda", "Case", p->window_lambda,
                              &p->window_lambda, nullptr));
   PetscCall(PetscOptionsInt("-windows", "Number of measurement windows", "Case", p->windows, &p->windows, nullptr));
   PetscCall(PetscOptionsReal("-lambda_end", "Alternative to -sb_windows: measure until this lambda", "Case",
-                             p->lambda_end, &p->lambda_end, &fend));
+                             p->lambda_end, &p->lambda_end, &p->lambda_end_set));
   p->field_dx = p->field_dz = p->r_max;
   PetscCall(PetscOptionsReal("-field_dx", "Field cell width in x (m; default R_max, rounded to divide lx)", "Case",
-                             p->field_dx, &p->field_dx, &fdx));
+                             p->field_dx, &p->field_dx, nullptr));
   PetscCall(PetscOptionsReal("-field_dz", "Field cell height in z (m; default R_max)", "Case", p->field_dz,
-                             &p->field_dz, &fdz));
-  PetscCall(PetscOptionsEList("-stop_after", "End the run after this stage (with -checkpoint_dir, continue with -checkpoint_restart)", "Case", stops, 4,
-                              stops[istop], &istop, nullptr));
-  PetscOptionsEnd();
+                             &p->field_dz, nullptr));
+  PetscCall(PetscOptionsEList("-stop_after", "End the run after this stage (with -checkpoint_dir, continue with "
+                              "-checkpoint_restart)", "Case", stops, 4, stops[istop], &istop, nullptr));
   p->stop_after = (SBStopAfter)istop;
-  if (!fp) p->pressure = p->gravity ? 25 : 500;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// The case sets the piston itself: of the general piston options only -piston_mass applies.
+PetscErrorCode SBPistonOptions(SBParams *p) {
+  PistonOptions o;
+  PetscFunctionBeginUser;
+  PetscCall(PistonSetFromOptions(&o));
+  PetscCheck(!o.z_set && !o.force_set && !o.pressure_set && !o.vz_set, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP,
+             "-case_type split_bottom places and loads the piston itself: of the -piston_ options only -piston_mass "
+             "applies (the load is -sb_pressure)");
+  p->piston_mass = o.mass;
+  p->piston_mass_set = o.mass_set;
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SBCellCheck(SBParams *p) {
+  PetscFunctionBeginUser;
   PetscCheck(p->r_max > 0 && p->r_min > 0 && p->r_min <= p->r_max, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_r_min, -sb_r_max: need 0 < r_min <= r_max (got %g, %g m)", p->r_min, p->r_max);
   PetscCheck(p->wall_radius >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_wall_radius must be >= 0");
   PetscCheck(p->lx > 4 * p->r_max && p->ly >= 2 * p->wallRMax(), PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_lx (%g m) must exceed 4 R_max and -sb_ly (%g m) at least one glued grain diameter", p->lx, p->ly);
-  PetscCheck(p->density > 0 && p->v_shear >= 0 && p->pressure >= 0 && p->g >= 0, PETSC_COMM_WORLD,
-             PETSC_ERR_ARG_OUTOFRANGE, "-sb_density > 0, -sb_v_shear >= 0, -sb_pressure >= 0, -sb_g >= 0 required");
-  PetscCheck(!fn || p->n > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_n must be positive, got %" PetscInt_FMT,
-             p->n);
-  PetscCheck(!fh || p->height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_height must be positive, got %g m",
-             p->height);
-  PetscCheck(!(fn && fh), PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP, "give -sb_n or -sb_height, not both");
-  if (!fn) {
-    PetscCheck(fh && p->height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
+  PetscCheck(p->density > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_density must be positive");
+  PetscCheck(!p->n_set || p->n > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-sb_n must be positive, got %" PetscInt_FMT, p->n);
+  PetscCheck(!p->height_set || p->height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-sb_height must be positive, got %g m", p->height);
+  PetscCheck(!(p->n_set && p->height_set), PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP, "give -sb_n or -sb_height, not both");
+  if (!p->n_set) {
+    PetscCheck(p->height_set && p->height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_WRONGSTATE,
                "the split-bottom cell needs -sb_n (number of grains) or -sb_height (filling height, m)");
     PetscCheck(p->phi_estimate > 0 && p->phi_estimate < 0.75, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
                "-sb_phi_estimate must lie in (0, 0.75), got %g", p->phi_estimate);
@@ -111,23 +164,41 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
   PetscCheck(p->n > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_n must be positive");
   PetscCheck(p->gas_fraction > 0 && p->gas_fraction <= 0.35, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_gas_fraction must lie in (0, 0.35] (random insertion jams above), got %g", p->gas_fraction);
-  if (!fm) p->piston_mass = 0.05 * p->density * p->phi_estimate * p->area() * 2 * p->r_max;
-  PetscCheck(p->piston_mass > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_piston_mass must be positive");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SBPrepareCheck(SBParams *p, const Vec3 &world_gravity) {
+  PetscFunctionBeginUser;
+  PetscCheck(world_gravity.x() == 0 && world_gravity.y() == 0 && world_gravity.z() <= 0, PETSC_COMM_WORLD,
+             PETSC_ERR_ARG_OUTOFRANGE, "-case_type split_bottom: -world_gravity must point down, 0,0,-g (got %g,%g,%g)",
+             world_gravity.x(), world_gravity.y(), world_gravity.z());
+  p->gravity = world_gravity.z() < 0 ? PETSC_TRUE : PETSC_FALSE;
+  if (p->gravity) p->g = -world_gravity.z();
+  if (!p->pressure_set) p->pressure = p->gravity ? 25 : 500;
+  PetscCheck(p->pressure >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_pressure must be >= 0");
+  if (!p->piston_mass_set) p->piston_mass = 0.05 * p->density * p->phi_estimate * p->area() * 2 * p->r_max;
+  PetscCheck(p->piston_mass > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-piston_mass must be positive");
   PetscCheck(!p->gravity || p->piston_mass * p->g < p->pressure * p->area(), PETSC_COMM_WORLD,
              PETSC_ERR_ARG_OUTOFRANGE,
-             "with gravity the piston's weight (%g N) must stay below F_pist = p lx ly = %g N (-sb_piston_mass)",
+             "with gravity the piston's weight (%g N) must stay below F_pist = p lx ly = %g N (-piston_mass)",
              p->piston_mass * p->g, p->pressure * p->area());
-  PetscCheck(p->compress_velocity > 0 && p->rest_velocity > 0 && p->rest_grain_velocity > 0 && p->rest_force_tol > 0 &&
-                 p->rest_steps > 0,
+  PetscCheck(p->compress_velocity > 0 && p->rest_piston_velocity > 0 && p->rest_grain_velocity > 0 &&
+                 p->rest_force_tol > 0 && p->rest_steps > 0,
              PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
-             "-sb_compress_velocity, -sb_rest_velocity, -sb_rest_grain_velocity, -sb_rest_force_tol, -sb_rest_steps "
-             "must be positive");
+             "-sb_compress_velocity, -sb_rest_piston_velocity, -sb_rest_grain_velocity, -sb_rest_force_tol, "
+             "-sb_rest_steps must be positive");
   PetscCheck(p->rest_max_steps > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_rest_max_steps must be positive");
   PetscCheck(p->prepare_dt >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_prepare_dt must be >= 0");
   PetscCheck(p->prepare_fc_atol >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_prepare_fc_atol must be >= 0");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SBShearCheck(SBParams *p) {
+  PetscFunctionBeginUser;
+  PetscCheck(p->v_shear >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_v_shear must be >= 0");
   PetscCheck(p->preshear_lambda >= 0 && p->window_lambda > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_preshear_lambda must be >= 0 and -sb_window_lambda > 0");
-  if (fend) {
+  if (p->lambda_end_set) {
     PetscCheck(p->lambda_end > p->preshear_lambda, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
                "-sb_lambda_end (%g) must exceed -sb_preshear_lambda (%g)", p->lambda_end, p->preshear_lambda);
     p->windows = (PetscInt)std::floor((p->lambda_end - p->preshear_lambda) / p->window_lambda + 1e-9);
@@ -137,6 +208,28 @@ PetscErrorCode SBParamsFromOptions(SBParams *p) {
   PetscCheck(p->windows >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_windows must be >= 0");
   PetscCheck(p->field_dx > 0 && p->field_dz > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_field_dx and -sb_field_dz must be positive");
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+} // namespace
+
+PetscErrorCode SBParamsFromOptions(SBParams *p) {
+  PetscFunctionBeginUser;
+  PetscCall(SBReplaceDeprecated());
+  PetscOptionsBegin(PETSC_COMM_WORLD, "sb_", "Linear split-bottom shear cell (lengths in m, SI units)", "Case");
+  PetscCall(SBCellOptions(PetscOptionsObject, p));
+  PetscCall(SBPrepareOptions(PetscOptionsObject, p));
+  PetscCall(SBShearOptions(PetscOptionsObject, p));
+  PetscOptionsEnd();
+  PetscCall(SBPistonOptions(p));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode SBParamsComplete(SBParams *p, const Vec3 &world_gravity) {
+  PetscFunctionBeginUser;
+  PetscCall(SBCellCheck(p));
+  PetscCall(SBPrepareCheck(p, world_gravity));
+  PetscCall(SBShearCheck(p));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
