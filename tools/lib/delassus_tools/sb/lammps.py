@@ -55,14 +55,14 @@ def _number(s):
 
 def cell_params(shear_h5, prep_h5):
     """The cell's physical parameters: /fields attributes of delassus' shear run (lx, ly, r_max,
-    r_min, v_shear, gravity, g, pressure, density, mu, H) and the piston mass (-sb_piston_mass or
+    r_min, v_shear, gravity, g, pressure, density, mu, H) and the piston mass (-piston_mass, formerly -sb_piston_mass, or
     its default, 5% of a grain layer, as in src/cases/split_bottom)."""
     import h5py
     with h5py.File(shear_h5, "r") as f:
         a = {k: float(v) for k, v in f["fields"].attrs.items() if np.ndim(v) == 0}
     opts = sb_options(prep_h5)
-    a["piston_mass"] = float(opts.get("sb_piston_mass", 0.05 * a["density"] * float(opts.get("sb_phi_estimate", 0.6))
-                                      * a["lx"] * a["ly"] * 2 * a["r_max"]))
+    default = 0.05 * a["density"] * float(opts.get("sb_phi_estimate", 0.6)) * a["lx"] * a["ly"] * 2 * a["r_max"]
+    a["piston_mass"] = float(opts.get("piston_mass", opts.get("sb_piston_mass", default)))
     return a
 
 
@@ -118,7 +118,7 @@ def write_cell(path, x, radius, kind, z_piston, p):
     return (xlo, xhi, zlo, zhi), pid
 
 
-REST_V, REST_VP = 3.5e-4, 7e-5   # at rest: the delassus bounds (-sb_rest_grain_velocity, -sb_rest_velocity)
+REST_V, REST_VP = 3.5e-4, 7e-5   # at rest: the delassus bounds (-sb_rest_grain_velocity, -sb_rest_piston_velocity)
 SAMPLE_EVERY = 20                 # steps between the v_y samples of the shear-zone average
 
 
