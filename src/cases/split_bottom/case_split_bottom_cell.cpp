@@ -45,7 +45,7 @@ PetscErrorCode SBReplaceDeprecated() {
   PetscCall(PetscOptionsHasName(nullptr, nullptr, "-world_gravity", &world));
   PetscCheck(!world, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP, "give -world_gravity alone, without the deprecated -sb_gravity");
   char value[64];
-  PetscCall(PetscSNPrintf(value, sizeof(value), "0,0,%.17g", -g));
+  PetscCall(PetscSNPrintf(value, sizeof(value), "0,0,%.15g", -g));
   PetscCall(PetscOptionsSetValue(nullptr, "-world_gravity", value));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
