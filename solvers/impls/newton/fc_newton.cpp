@@ -93,6 +93,9 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
                              "FCNewton", prox_power_, &prox_power_, nullptr));
   PetscCall(PetscOptionsInt("-newton_ls_memory", "Merits remembered by the nonmonotone line search",
                             "FCNewton", ls_memory_, &ls_memory_, nullptr));
+  PetscCall(PetscOptionsInt("-newton_iterative_min_contacts",
+                            "From this many contacts on: GMRES + block ILU(0) with Eisenstat-Walker instead of LU (-1: never)",
+                            "FCNewton", iterative_min_contacts_, &iterative_min_contacts_, nullptr));
   PetscCall(PetscOptionsReal("-newton_ls_alpha", "Armijo constant of the nonmonotone line search",
                              "FCNewton", ls_alpha_, &ls_alpha_, nullptr));
   PetscCall(setFromOptionsVariant(PetscOptionsObject));
@@ -128,6 +131,12 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
     PetscCall(SNESSetTolerances(snes_, 0, 0, 0, 1000000000, -1));
   }
   const std::string sp = prefix_ + "newton_";
+  PetscBool kset, pset, mset;
+  PetscCall(PetscOptionsHasName(nullptr, sp.c_str(), "-ksp_type", &kset));
+  PetscCall(PetscOptionsHasName(nullptr, sp.c_str(), "-pc_type", &pset));
+  PetscCall(PetscOptionsHasName(nullptr, sp.c_str(), "-ksp_max_it", &mset));
+  linear_user_set_ = kset || pset;
+  ksp_max_it_set_ = mset;
   PetscCall(SNESSetOptionsPrefix(snes_, sp.c_str()));
   PetscCall(SNESSetFromOptions(snes_));
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -142,11 +151,44 @@ PetscErrorCode FCNewton::viewImpl(PetscViewer v) const {
     PetscCall(PetscViewerASCIIPrintf(v, "proximal regularization s = %g (floor %g, last %g)\n",
                                      (double)prox_, (double)prox_min_, (double)s_last_));
   PetscCall(viewVariant(v));
+  if (!linear_user_set_)
+    PetscCall(PetscViewerASCIIPrintf(v, "linear solve: %s from %" PetscInt_FMT " contacts on (last solve: %s)\n",
+                                     "GMRES + block ILU(0), Eisenstat-Walker", iterative_min_contacts_,
+                                     linear_iterative_ ? "iterative" : "direct"));
   PetscCall(PetscViewerASCIIPrintf(v,
                                    "last solve: %" PetscInt_FMT " function evaluations, %" PetscInt_FMT
                                    " Jacobians, %" PetscInt_FMT " linear solves\n",
                                    nfunc_, njac_, nlin_));
   if (snes_) PetscCall(SNESView(snes_, v));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// Direct (preonly + LU) or inexact (GMRES + block ILU(0), EW) by the problem's size, unless the
+// options chose the KSP/PC (see -newton_iterative_min_contacts in fc_newton.hpp).
+PetscErrorCode FCNewton::setUpLinearSolver(PetscInt nc) {
+  KSP ksp;
+  PC pc;
+  PetscMPIInt size;
+  PetscFunctionBeginUser;
+  if (linear_user_set_) PetscFunctionReturn(PETSC_SUCCESS);
+  PetscCallMPI(MPI_Comm_size(comm_, &size));
+  linear_iterative_ = iterative_min_contacts_ >= 0 && nc >= iterative_min_contacts_;
+  PetscCall(SNESGetKSP(snes_, &ksp));
+  PetscCall(KSPGetPC(ksp, &pc));
+  if (linear_iterative_) {
+    PetscCall(KSPSetType(ksp, KSPGMRES));
+    // Block ILU(0) of the BAIJ J is one rank's; across ranks it is each rank's block (bjacobi).
+    PetscCall(PCSetType(pc, size > 1 ? PCBJACOBI : PCILU));
+    if (!ksp_max_it_set_) PetscCall(KSPSetTolerances(ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT, 100));
+    PetscCall(SNESKSPSetUseEW(snes_, PETSC_TRUE));
+    PetscCall(SNESSetMaxLinearSolveFailures(snes_, 1000000000));
+  } else {
+    PetscCall(KSPSetType(ksp, KSPPREONLY));
+    PetscCall(PCSetType(pc, PCLU));
+    if (size > 1) PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+    PetscCall(SNESKSPSetUseEW(snes_, PETSC_FALSE));
+    PetscCall(SNESSetMaxLinearSolveFailures(snes_, 1));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -357,6 +399,7 @@ PetscErrorCode FCNewton::solveImpl(const FCProblem &p, Vec r, Vec u, FCResult *r
   PetscCheck(snes_, comm_, PETSC_ERR_ORDER, "-%stype %s: call setFromOptions() before solve()",
              prefix_.c_str(), type_.c_str());
   PetscCall(setUpProblem(p));
+  PetscCall(setUpLinearSolver(p.nc));
   u_ = u;
   res_ = res;
   best_residual_ = std::numeric_limits<PetscReal>::infinity();

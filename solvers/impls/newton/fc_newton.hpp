@@ -15,6 +15,13 @@
 //       preonly + lu; on more than one rank lu through MUMPS. PETSc's bt (cubic backtracking
 //       on the same merit ½‖F‖², slope F·J d), l2, basic, cp are there with
 //       -<p>newton_snes_linesearch_type.
+//   -<p>newton_iterative_min_contacts N (default 2000)   from N contacts on, unless
+//       -<p>newton_ksp_type or -<p>newton_pc_type is given, the linear solve is inexact: GMRES
+//       + block ILU(0) of J (BAIJ, 3x3 blocks), Eisenstat-Walker forcing terms (SNESKSPSetUseEW),
+//       at most 100 GMRES iterations, and a solve stopped at that cap still gives the step (the
+//       line search judges it). Why: on a 6 890-contact shear step an LU of J costs 3 s CPU
+//       (native; MUMPS 1 s) per Newton step, GMRES + ILU(0) 0.05 s, with the same Newton
+//       iterates to 6 digits. -1: always direct.
 //   -<p>newton_ls_memory M (default 10), -<p>newton_ls_alpha a (1e-4)   the nonmonotone
 //       Armijo test ½‖F(r − λd)‖² ≤ max(last M merits) − a λ F·J d (M = 1: monotone Armijo).
 //   -<p>newton_prox s, -<p>newton_prox_min s_min   regularize the Newton matrix as the first
@@ -75,6 +82,7 @@ private:
   static PetscErrorCode PostLinearSolve(KSP ksp, Vec b, Vec x, void *ctx);
 
   PetscErrorCode setUpProblem(const FCProblem &p);
+  PetscErrorCode setUpLinearSolver(PetscInt nc);
   PetscErrorCode computeU(Vec r);
   PetscErrorCode cleanUp();
 
@@ -85,6 +93,10 @@ private:
   // s = prox_ * clamp((‖F‖/‖F_0‖)^prox_power_, prox_min_/prox_, 1) (0: plain Newton).
   PetscReal prox_, prox_min_ = 1e-10, prox_power_ = 1, fnorm0_ = 0, s_last_ = 0;
   PetscInt ls_memory_ = 10;
+  PetscInt iterative_min_contacts_ = 2000;
+  bool linear_user_set_ = false; // -<p>newton_ksp_type or -<p>newton_pc_type given
+  bool ksp_max_it_set_ = false;
+  bool linear_iterative_ = false; // the last solve's choice (for -fc_view)
   PetscReal ls_alpha_ = 1e-4;
   std::vector<PetscReal> merits_; // the last merit values, for the nonmonotone test
 
