@@ -10,7 +10,7 @@
 // Why ADMM here: from r = 0 its rate does not degrade with the ill-conditioning that stalls
 // Gauss-Seidel on dense granular packings (Siconos' ADMM was the one method reaching 1e-6 on
 // a shear step), and its cost is one solve with the SPD matrix W + rho I, factored once for
-// as long as rho stays (on the 6 896-contact shear step: factorization 14-20 s, a solve 30 ms;
+// as long as rho stays (with PETSc's LU on the 6 896-contact shear step: factorization 14-20 s, a solve 30 ms;
 // CG + point-block Jacobi, which needs no factorization, costs 2x that per iteration).
 // The iterate returned and tested is z (in K): the common residual of the FCSolver.
 // Options (prefix <p>):
@@ -22,9 +22,16 @@
 //                           Capsules-i101 converged against 4e-7), and every change of rho is
 //                           a new factorization.
 //   -<p>admm_accelerate 0|1 acceleration with restart (default 1), -<p>admm_eta (0.999)
-//   -<p>admm_ksp_*, -<p>admm_pc_*   the linear solver: default preonly + LU (MUMPS on more
-//                           than one rank), factored once per rho; an iterative KSP is
-//                           warm-started from the previous r (rtol 1e-10).
+//   -<p>admm_ksp_*, -<p>admm_pc_*   the linear solver: default preonly + Cholesky through
+//                           CHOLMOD on one rank when W is symmetric (W + rho I is SPD; LU
+//                           otherwise), LU through MUMPS on more,
+//                           factored once per rho; an iterative KSP is warm-started from the
+//                           previous r (rtol 1e-10). On the 6 890-contact shear step 1500 the
+//                           CHOLMOD factorization takes 0.6 s CPU against 4.5 s for PETSc's
+//                           LU (-<p>admm_mat_type baij -<p>admm_pc_type lu), a solve 21 against
+//                           35 Mflop, the same iterates.
+//   -<p>admm_mat_type aij|sbaij|baij   storage of W + rho I handed to the KSP when the
+//                           KSP/PC are chosen by options (default baij).
 #include "solvers/fc.hpp"
 #include "solvers/fc_vec.hpp"
 
@@ -33,6 +40,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace delassus {
 
@@ -65,6 +73,11 @@ protected:
                                &accel, nullptr));
     PetscCall(PetscOptionsReal("-admm_eta", "Restart when the combined residual does not drop by this factor",
                                "FCADMM", eta_, &eta_, nullptr));
+    char mt[64];
+    PetscBool mset;
+    PetscCall(PetscOptionsString("-admm_mat_type", "Storage of W + rho I for the linear solver (baij, sbaij, aij)",
+                                 "FCADMM", mat_type_.c_str(), mt, sizeof mt, &mset));
+    if (mset) mat_type_ = mt;
     PetscOptionsHeadEnd();
     PetscCheck(rho_scale_ > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "-%sadmm_rho must be positive, got %g", prefix_.c_str(), (double)rho_scale_);
@@ -75,11 +88,11 @@ protected:
                "-%sadmm_eta must lie in (0, 1], got %g", prefix_.c_str(), (double)eta_);
     adapt_ = adapt;
     accelerate_ = accel;
+    PetscMPIInt size;
+    PetscCallMPI(MPI_Comm_size(comm_, &size));
     if (!ksp_) {
       PC pc;
       PetscCall(KSPCreate(comm_, &ksp_));
-      PetscMPIInt size;
-      PetscCallMPI(MPI_Comm_size(comm_, &size));
       PetscCall(KSPSetType(ksp_, KSPPREONLY));
       PetscCall(KSPGetPC(ksp_, &pc));
       PetscCall(PCSetType(pc, PCLU));
@@ -89,6 +102,14 @@ protected:
     const std::string kp = prefix_ + "admm_";
     PetscCall(KSPSetOptionsPrefix(ksp_, kp.c_str()));
     PetscCall(KSPSetFromOptions(ksp_));
+    PetscBool kset, pset;
+    PetscCall(PetscOptionsHasName(nullptr, kp.c_str(), "-ksp_type", &kset));
+    PetscCall(PetscOptionsHasName(nullptr, kp.c_str(), "-pc_type", &pset));
+#if defined(PETSC_HAVE_SUITESPARSE)
+    auto_cholesky_ = size == 1 && !kset && !pset && !mset;
+#else
+    auto_cholesky_ = false;
+#endif
     PetscBool preonly;
     PetscCall(PetscObjectTypeCompare((PetscObject)ksp_, KSPPREONLY, &preonly));
     PetscCall(KSPSetInitialGuessNonzero(ksp_, preonly ? PETSC_FALSE : PETSC_TRUE)); // a direct solve takes none
@@ -103,6 +124,12 @@ protected:
         (int)accelerate_, (double)eta_));
     PetscCall(PetscViewerASCIIPrintf(v, "last solve: %" PetscInt_FMT " linear iterations, %" PetscInt_FMT " rho changes\n",
                                      lin_its_, rho_changes_));
+    if (auto_cholesky_ && asymmetry_ >= 0)
+      PetscCall(PetscViewerASCIIPrintf(v, "last solve: max|W - W^T|/max|W| = %g, so %s\n", (double)asymmetry_,
+                                       cholesky_ ? "Cholesky (CHOLMOD)" : "LU"));
+    else if (auto_cholesky_)
+      PetscCall(PetscViewerASCIIPrintf(v, "W + rho I: Cholesky (CHOLMOD) when W is symmetric to %g, else LU\n",
+                                       (double)kSymmetryTol));
     if (ksp_) PetscCall(KSPView(ksp_, v));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
@@ -123,8 +150,12 @@ protected:
     const PetscReal dmean = dsum / (3 * p.nc);
     const PetscReal rho0 = rho_scale_ * (dmean > 0 ? dmean : 1);
     PetscReal rho = rho0;
-    PetscCall(MatDuplicate(p.W, MAT_COPY_VALUES, &A));
+    Mat Wf; // W as one BAIJ: the low-rank term, if any, goes into the factored matrix
+    PetscCall(FCProblemAssembled(p, &Wf));
+    PetscCall(MatDuplicate(Wf, MAT_COPY_VALUES, &A));
+    PetscCall(MatDestroy(&Wf));
     PetscCall(MatShift(A, rho));
+    PetscCall(setUpFactorization(&A));
     PetscCall(KSPSetOperators(ksp_, A, A));
 
     // Start: z = P_K(r), ξ = −(u + s)/rho (the scaled multiplier of a solution), x = z.
@@ -235,9 +266,45 @@ protected:
   }
 
 private:
+  // The matrix handed to the KSP: converted to -admm_mat_type; by default on one rank W + rho I
+  // goes to CHOLMOD's Cholesky as AIJ when W is symmetric (to 1e-12 of its largest entry),
+  // else to PETSc's LU (FCLIB problems from other codes are not always symmetric).
+  PetscErrorCode setUpFactorization(Mat *A) {
+    PetscFunctionBeginUser;
+    cholesky_ = false;
+    const std::string type = auto_cholesky_ ? std::string(MATAIJ) : mat_type_;
+    if (type != MATBAIJ) PetscCall(MatConvert(*A, type.c_str(), MAT_INPLACE_MATRIX, A));
+    if (auto_cholesky_) {
+      PetscReal amax, dmax;
+      Mat D;
+      PC pc;
+      PetscCall(MatNorm(*A, NORM_MAX, &amax));
+      PetscCall(MatTranspose(*A, MAT_INITIAL_MATRIX, &D));
+      PetscCall(MatAXPY(D, -1.0, *A, DIFFERENT_NONZERO_PATTERN));
+      PetscCall(MatNorm(D, NORM_MAX, &dmax));
+      PetscCall(MatDestroy(&D));
+      asymmetry_ = amax > 0 ? dmax / amax : 0;
+      PetscCall(KSPGetPC(ksp_, &pc));
+      if (asymmetry_ <= kSymmetryTol) {
+        PetscCall(MatSetOption(*A, MAT_SPD, PETSC_TRUE));
+        PetscCall(PCSetType(pc, PCCHOLESKY));
+        PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERCHOLMOD));
+        cholesky_ = true;
+      } else {
+        PetscCall(PCSetType(pc, PCLU));
+        PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERPETSC));
+      }
+    }
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
   KSP ksp_ = nullptr;
   PetscReal rho_scale_ = 1, phi_ = 10, tau_ = 2, eta_ = 0.999, rho_last_ = 0;
   bool adapt_ = false, accelerate_ = true;
+  std::string mat_type_ = MATBAIJ;
+  bool auto_cholesky_ = false, cholesky_ = false;
+  PetscReal asymmetry_ = -1; // max |W - W^T| / max |W| of the last solve (auto mode)
+  static constexpr PetscReal kSymmetryTol = 1e-12;
   PetscInt lin_its_ = 0, rho_changes_ = 0;
 };
 

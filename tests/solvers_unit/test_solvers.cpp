@@ -1,5 +1,5 @@
 // Every contact-wise / first-order solver (nsgs with each local solver, relaxation and
-// ordering; pjacobi; apgd in both modes; admm direct and with CG) on small multi-contact problems built by hand, checked
+// ordering; pjacobi; apgd in both modes; admm through CHOLMOD, LU and CG) on small multi-contact problems built by hand, checked
 // with the tests' own dense residual and against closed-form impulses. Run on PETSC_COMM_WORLD,
 // so the same tests exercise MATMPIBAIJ under mpiexec -n 2 (see CMakeLists.txt).
 #include "solvers/fc.hpp"
@@ -56,6 +56,7 @@ std::vector<Config> GeneralConfigs() {
       {"pjacobi", "pjacobi", {}},
       {"apgd", "apgd", {}},
       {"admm", "admm", {}},
+      {"admm_lu_baij", "admm", {{"admm_mat_type", "baij"}, {"admm_pc_type", "lu"}}},
       {"admm_cg", "admm", {{"admm_ksp_type", "cg"}, {"admm_pc_type", "pbjacobi"}, {"admm_ksp_rtol", "1e-15"}}}};
   // Over-relaxation is for the pure Gauss–Seidel of one rank: with the Jacobi coupling between
   // ranks it diverges on these small, tightly coupled problems.
