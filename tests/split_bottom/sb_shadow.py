@@ -87,6 +87,18 @@ class Shadow(harness.TestCase):
             with open(out + ".md") as fh:
                 check("| nsgs (primary) |" in fh.read(), "fc-compare: the summary table")
 
+        # fc-history --run: the same records against the step (plot and CSV).
+        p = subprocess.run([sys.executable, os.path.join(SRC, "tools", "fc-history"), "--run", b, "--out",
+                            f"{root}/hist.png", "--csv", f"{root}/hist.csv"],
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        check(p.returncode == 0 and os.path.getsize(f"{root}/hist.png") > 0,
+              "fc-history --run: exit 0 and a plot" + ("" if p.returncode == 0 else ": " + p.stdout[-500:]))
+        if p.returncode == 0:
+            with open(f"{root}/hist.csv") as fh:
+                rows = [r for r in csv.DictReader(fh) if r["solver"] == "apgd"]
+            check([int(r["iterations"]) for r in rows] == ts_b_apgd.astype(int).tolist(),
+                  "fc-history --run: apgd's iterations per step as recorded")
+
 
 if __name__ == "__main__":
     harness.main()
