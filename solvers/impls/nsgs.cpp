@@ -15,6 +15,18 @@
 // 1/8 of the sweeps done (so at most ~12% extra sweeps past the converged one). With
 // -fc_monitor and k = 0 every sweep is checked. Iterations count sweeps.
 //
+// -fc_nsgs_anderson_m m > 0 accelerates the sweep map (fc_anderson.hpp): every
+// -fc_nsgs_anderson_every k sweeps form one application of G, and the iterate is mixed from
+// the last m ones. The slow mode of a sheared column (its normal impulses scaling together
+// with the piston's load: Gauss–Seidel moves it one contact per sweep) is nearly linear, which
+// is what Anderson's secant model captures. Default m = 5 (depths 3..20 measured alike), every
+// sweep: on the small split-bottom cell, lambda-3 shear from one prepared cell at the case's
+// tolerance, 458 sweeps per step (max 1486, none at the 3000 cap) instead of 1683 (max 3000, 1
+// at the cap), 14.4 instead of 37.2 CPU s per lambda; a mix costs ~1/3 of a sweep. On the
+// FCLIB set from r = 0 at 1e-8: GranularFCC 2332 -> 136 sweeps, KaplasTower 1056 -> 145, no
+// problem much worse (Confeti-ex13 22 -> 45); on 2 ranks GranularFCC 4829 -> 633.
+// -fc_nsgs_anderson_m 0 gives plain nsgs.
+//
 // Under MPI (MATMPIBAIJ) nsgs is a hybrid: Gauss–Seidel on the rank's diagonal part of W,
 // Jacobi on the coupling to other ranks' contacts, whose impulses (ghosts, gathered with a
 // VecScatter over the off-diagonal part's column map) are exchanged before every sweep. The
@@ -22,6 +34,7 @@
 // The Jacobi part converges more slowly (GranularFCC-6x6x6: 4829 sweeps on 2 ranks, 2332 on
 // one) and does not tolerate over-relaxation: keep ω ≤ 1 under MPI.
 #include "solvers/fc.hpp"
+#include "solvers/fc_anderson.hpp"
 #include "solvers/fc_cone.hpp"
 #include "solvers/fc_lowrank.hpp"
 #include "solvers/local/fc_local.hpp"
@@ -38,7 +51,7 @@ namespace delassus {
 
 namespace {
 
-PetscLogEvent FC_NSGS_Sweep = 0, FC_NSGS_Exchange = 0;
+PetscLogEvent FC_NSGS_Sweep = 0, FC_NSGS_Exchange = 0, FC_NSGS_Anderson = 0;
 
 struct SweepData {
   FCBlockCSR A;                 // diagonal part (all of W on one rank)
@@ -157,7 +170,21 @@ protected:
     PetscCall(PetscOptionsInt("-nsgs_check_every",
                               "Test convergence every k sweeps (0: adaptive schedule)", "FCNSGS",
                               check_every_, &check_every_, nullptr));
+    PetscCall(PetscOptionsInt("-nsgs_anderson_m", "Anderson acceleration depth (0: none)", "FCNSGS",
+                              aa_m_, &aa_m_, nullptr));
+    PetscCall(PetscOptionsInt("-nsgs_anderson_every", "Sweeps per Anderson-mixed application of the sweep map",
+                              "FCNSGS", aa_every_, &aa_every_, nullptr));
+    PetscCall(PetscOptionsReal("-nsgs_anderson_safeguard",
+                               "Restart Anderson when the sweep change grows by more than this factor after a mix",
+                               "FCNSGS", aa_safeguard_, &aa_safeguard_, nullptr));
+    PetscCall(PetscOptionsInt("-nsgs_anderson_stall",
+                              "Stop mixing when the residual fell by < 1% over this many sweeps (0: never)",
+                              "FCNSGS", aa_stall_, &aa_stall_, nullptr));
     PetscOptionsHeadEnd();
+    PetscCheck(aa_m_ >= 0 && aa_every_ >= 1 && aa_safeguard_ > 0 && aa_stall_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "-%snsgs_anderson_m must be >= 0, _every >= 1, _safeguard > 0, _stall >= 0; got %" PetscInt_FMT
+               ", %" PetscInt_FMT ", %g, %" PetscInt_FMT,
+               prefix_.c_str(), aa_m_, aa_every_, (double)aa_safeguard_, aa_stall_);
     PetscCheck(omega_ > 0 && omega_ < 2, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "-%snsgs_omega must lie in (0, 2), got %g", prefix_.c_str(), (double)omega_);
     PetscCheck(check_every_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
@@ -174,6 +201,11 @@ protected:
         v, "local solver %s (tol %g, max_it %" PetscInt_FMT "), omega %g, order %s, check every %s\n",
         FCLocalKindNames[(int)local_], (double)prm_.tol, prm_.max_it, (double)omega_,
         orders[order_], check_every_ ? std::to_string(check_every_).c_str() : "adaptive"));
+    if (aa_m_)
+      PetscCall(PetscViewerASCIIPrintf(v, "Anderson acceleration: depth %" PetscInt_FMT ", every %" PetscInt_FMT
+                                          " sweeps, restart when the sweep change grows by > %g, stall after %" PetscInt_FMT
+                                          " sweeps\n",
+                                       aa_m_, aa_every_, (double)aa_safeguard_, aa_stall_));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
@@ -182,6 +214,7 @@ protected:
     if (!FC_NSGS_Sweep) {
       PetscCall(PetscLogEventRegister("FCNSGSSweep", MAT_CLASSID, &FC_NSGS_Sweep));
       PetscCall(PetscLogEventRegister("FCNSGSExchange", MAT_CLASSID, &FC_NSGS_Exchange));
+      PetscCall(PetscLogEventRegister("FCNSGSAnderson", MAT_CLASSID, &FC_NSGS_Anderson));
     }
     const char *name = p.name.c_str();
     const std::string opt = "-" + prefix_ + "nsgs_local";
@@ -250,7 +283,17 @@ protected:
       PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
       reason = checkConvergence(0, scaled, e, res);
     }
+    std::optional<FCAnderson> aa;
+    bool mixing = aa_m_ > 0;
+    PetscInt stalled_at = 0;
+    Vec x_aa = nullptr; // the point the current application of the sweep map started from
+    if (aa_m_) {
+      aa.emplace();
+      PetscCall(aa->setUp(r, aa_m_, aa_safeguard_, aa_stall_));
+      PetscCall(VecDuplicate(r, &x_aa));
+    }
     while (reason == FCReason::iterating) {
+      if (mixing && it % aa_every_ == 0) PetscCall(VecCopy(r, x_aa));
       if (rng) std::shuffle(order.begin(), order.end(), *rng);
       if (Ao) PetscCall(offRankCoupling(r, ghosts, lvec, B, qa, n, cbase.data()));
       PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
@@ -260,17 +303,28 @@ protected:
       PetscCall(VecRestoreArray(r, &ra));
       PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
       it++;
+      if (mixing && it % aa_every_ == 0) {
+        PetscCall(PetscLogEventBegin(FC_NSGS_Anderson, 0, 0, 0, 0));
+        PetscCall(aa->mix(p, x_aa, r));
+        PetscCall(PetscLogEventEnd(FC_NSGS_Anderson, 0, 0, 0, 0));
+      }
       if (!schedule.due(it)) continue;
       PetscReal scaled, e;
       PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
       reason = checkConvergence(it, scaled, e, res);
       schedule.checked(it, scaled);
+      if (mixing && aa->stalled(it, scaled)) mixing = false, stalled_at = it;
       if (reason == FCReason::diverged_max_it) {
         PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPIU_INT, MPI_SUM, comm_));
         if (failed) reason = FCReason::diverged_local;
       }
       failed = 0;
     }
+    if (aa && monitor_)
+      PetscCall(PetscPrintf(comm_, "  %s nsgs: Anderson %" PetscInt_FMT " mixes, %" PetscInt_FMT " restarts%s\n",
+                            name, aa->mixes(), aa->restarts(),
+                            stalled_at ? (", stalled at sweep " + std::to_string(stalled_at)).c_str() : ""));
+    PetscCall(VecDestroy(&x_aa));
     PetscCall(VecRestoreArrayRead(p.mu, &mua));
     PetscCall(VecRestoreArrayRead(p.q, &qa));
     PetscCall(FCBlockCSRRestore(&B));
@@ -320,6 +374,8 @@ private:
   FCLocalParams prm_;
   PetscReal omega_ = 1.0;
   PetscInt seed_ = 0, check_every_ = 0;
+  PetscInt aa_m_ = 5, aa_every_ = 1, aa_stall_ = 100;
+  PetscReal aa_safeguard_ = 1.0;
   int order_ = 0;
 };
 

@@ -3,6 +3,7 @@
 #include "engine/assemble.hpp"
 #include "engine/detect.hpp"
 #include "packing.hpp"
+#include "rel_diff.hpp"
 
 #include <gtest/gtest.h>
 
@@ -11,6 +12,7 @@
 
 using namespace delassus;
 using delassus::coretest::MakePacking;
+using delassus::coretest::RelDiff;
 
 namespace {
 
@@ -38,17 +40,6 @@ PetscErrorCode Assemble(const World &w, PetscInt min_contacts, Assembly *a) {
   a->lowrank_min_contacts = min_contacts;
   PetscCall(AssembleProblem(w, w.s.v, w.s.w, -0.1, a));
   PetscFunctionReturn(PETSC_SUCCESS);
-}
-
-double RelDiff(Vec a, Vec b) {
-  Vec d;
-  PetscReal nd, nb;
-  EXPECT_EQ(VecDuplicate(a, &d), 0);
-  EXPECT_EQ(VecWAXPY(d, -1.0, b, a), 0);
-  EXPECT_EQ(VecNorm(d, NORM_2, &nd), 0);
-  EXPECT_EQ(VecNorm(b, NORM_2, &nb), 0);
-  VecDestroy(&d);
-  return nd / nb;
 }
 
 struct Solved {

@@ -186,12 +186,17 @@ TEST(Fallback, HandsTheIterateOn) {
   int size;
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   if (size > 1) GTEST_SKIP() << "nsgs stages run on one rank";
-  // nsgs capped at 3 sweeps, then nsgs again from its iterate, is exactly one nsgs run.
+  // Plain nsgs capped at 3 sweeps, then plain nsgs again from its iterate, is exactly one plain
+  // nsgs run (with Anderson mixing each stage would start a new history).
   const DenseProblem d = SpherePyramid(3, 0.3, 1e-3, 5);
   Outcome plain, chain;
-  ASSERT_EQ(Solve(PETSC_COMM_SELF, d, "nsgs", {{"rtol", "1e-10"}}, &plain), 0);
+  ASSERT_EQ(Solve(PETSC_COMM_SELF, d, "nsgs", {{"rtol", "1e-10"}, {"nsgs_anderson_m", "0"}}, &plain), 0);
   ASSERT_EQ(Solve(PETSC_COMM_SELF, d, "fallback",
-                  {{"rtol", "1e-10"}, {"fallback_types", "nsgs,nsgs"}, {"fallback_0_max_it", "3"}},
+                  {{"rtol", "1e-10"},
+                   {"fallback_types", "nsgs,nsgs"},
+                   {"fallback_0_max_it", "3"},
+                   {"fallback_0_nsgs_anderson_m", "0"},
+                   {"fallback_1_nsgs_anderson_m", "0"}},
                   &chain), 0);
   ASSERT_TRUE(FCReasonConverged(plain.res.reason));
   EXPECT_GT(plain.res.iterations, 3);

@@ -17,14 +17,14 @@ import numpy as np
 
 import harness
 from harness import check
-from sbtest import PREP, TINY, WORK, run, timeseries
+from sbtest import PLAIN_NSGS, PREP, TINY, WORK, run, timeseries
 
 
 class Shear(harness.TestCase):
     def test_shear(self):
         d = os.path.join(WORK, "shear")
         run(d, ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-output_dir", "out",
-                "-output_snapshot_every", "60"])
+                "-output_snapshot_every", "60"] + PLAIN_NSGS)
         path = f"{d}/out/run.h5"
         ts = timeseries(path)
         lx, ly, p, v = 0.016, 0.006, 500.0, 0.007
