@@ -121,31 +121,36 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r) {
   return failed;
 }
 
-// When to test convergence next (see the header comment).
+// When to test convergence next (see the header comment). The rate is measured on the scaled
+// residual and aimed at whichever of the relative (on it) and absolute (on e) tolerances is
+// nearer; with an absolute tolerance alone (the split-bottom cases) it used to fall back to
+// the 1/8 cap.
 class CheckSchedule {
 public:
-  CheckSchedule(PetscInt every, bool monitor, PetscReal rtol, PetscInt max_it)
-      : every_(every > 0 ? every : (monitor ? 1 : 0)), rtol_(rtol), max_it_(max_it),
+  CheckSchedule(PetscInt every, bool monitor, PetscReal rtol, PetscReal atol, PetscInt max_it)
+      : every_(every > 0 ? every : (monitor ? 1 : 0)), rtol_(rtol), atol_(atol), max_it_(max_it),
         next_(std::max<PetscInt>(every_, 1)) {}
   bool due(PetscInt it) const { return it >= next_ || it >= max_it_; }
-  void checked(PetscInt it, PetscReal res) {
+  void checked(PetscInt it, PetscReal scaled, PetscReal e) {
     PetscInt step = every_;
     if (!every_) {
       step = std::max<PetscInt>(1, it / 8);
-      if (last_it_ > 0 && res > 0 && last_res_ > 0 && res < last_res_ && rtol_ > 0) {
-        const PetscReal rate = (std::log(res) - std::log(last_res_)) / (PetscReal)(it - last_it_);
-        const PetscReal remaining = (std::log(rtol_) - std::log(res)) / rate;
-        step = std::clamp<PetscInt>((PetscInt)(0.5 * remaining), 1, step);
+      if (last_it_ > 0 && scaled > 0 && last_res_ > 0 && scaled < last_res_ && (rtol_ > 0 || (atol_ > 0 && e > 0))) {
+        const PetscReal rate = (std::log(scaled) - std::log(last_res_)) / (PetscReal)(it - last_it_);
+        PetscReal gap = -PETSC_MAX_REAL; // log of the nearer tolerance over the residual (< 0)
+        if (rtol_ > 0) gap = std::max(gap, std::log(rtol_) - std::log(scaled));
+        if (atol_ > 0 && e > 0) gap = std::max(gap, std::log(atol_) - std::log(e));
+        step = std::clamp<PetscInt>((PetscInt)(0.5 * gap / rate), 1, step);
       }
     }
     last_it_ = it;
-    last_res_ = res;
+    last_res_ = scaled;
     next_ = it + step;
   }
 
 private:
   PetscInt every_;
-  PetscReal rtol_;
+  PetscReal rtol_, atol_;
   PetscInt max_it_, next_, last_it_ = 0;
   PetscReal last_res_ = 0;
 };
@@ -276,7 +281,7 @@ protected:
     d.cbase = Ao ? cbase.data() : qa;
     d.mu = mua;
     FCReason reason = FCReason::iterating;
-    CheckSchedule schedule(check_every_, monitor_, rtol_, max_it_);
+    CheckSchedule schedule(check_every_, monitor_, rtol_, atol_, max_it_);
     PetscInt it = 0, failed = 0;
     if (max_it_ == 0) { // no sweep at all: just the test of the given r
       PetscReal scaled, e;
@@ -312,7 +317,7 @@ protected:
       PetscReal scaled, e;
       PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
       reason = checkConvergence(it, scaled, e, res);
-      schedule.checked(it, scaled);
+      schedule.checked(it, scaled, e);
       if (mixing && aa->stalled(it, scaled)) mixing = false, stalled_at = it;
       if (reason == FCReason::diverged_max_it) {
         PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPIU_INT, MPI_SUM, comm_));
