@@ -1,73 +1,21 @@
 #include "engine/assemble.hpp"
+#include "engine/assemble_blocks.hpp"
 
 #include <algorithm>
 
 namespace delassus {
 
-namespace {
-
-// What the two bodies of contact k contribute to its blocks of W = H M^-1 H^T: a mobile sphere
-// has inverse mass 1/m on v and 1/I on omega, seen at its contact points as R^2/I (see
-// ContactJacobian); the piston (always body i) 1/m_p on v_z only; planes and driven spheres
-// nothing (kinematic).
-struct RowMass {
-  double ti = 0, pi = 0, ci = 0; // body i: translational (sphere), piston, rotational
-  double tj = 0, cj = 0;         // body j, always a sphere
-};
-
-RowMass RowMassOf(const World &w, PetscInt k, bool lowrank_piston) {
-  const Spheres &s = w.s;
-  const PetscInt i = w.c.i[k], j = w.c.j[k];
-  RowMass m;
-  if (BodyHasDofs(w, i)) {
-    if (i < s.size()) m.ti = s.invm(i), m.ci = s.invI(i) * s.radius(i) * s.radius(i);
-    else if (!lowrank_piston) m.pi = 1 / w.piston.mass;
-  }
-  if (BodyHasDofs(w, j)) m.tj = s.invm(j), m.cj = s.invI(j) * s.radius(j) * s.radius(j);
-  return m;
-}
-
-// How block (k, l) couples its contacts, one bit pair per body of k: body i_k is shared (1) and
-// is body j of l (2); body j_k is shared (4) and is body j of l (8).
-enum : uint8_t { kShareI = 1, kSideI = 2, kShareJ = 4, kSideJ = 8 };
-
-// Block W_kl (column-major, the BAIJ layout). A shared body b with translational signs s_k, s_l
-// (+1 as body j, -1 as body i) adds s_k s_l m_b F_k F_l^T + c_b G_k G_l^T for a sphere
-// (G = F [n]x, rows 0, -t2, t1) and m_p (F_k e_z)(F_l e_z)^T for the piston. Every entry of
-// G_k G_l^T is one of the dot products D = F_k F_l^T.
-void DelassusBlock(const double *f, const double *g, const RowMass &m, uint8_t code, double *blk) {
-  // The code bits select the terms by arithmetic: the shared body changes irregularly along a row.
-  const double shi = code & kShareI, si = 1.0 - (code & kSideI);                  // s_k = -1
-  const double shj = (code & kShareJ) >> 2, sj = double((code & kSideJ) >> 2) - 1; // s_k = +1
-  const double a = shi * si * m.ti + shj * sj * m.tj, rot = shi * m.ci + shj * m.cj, pis = shi * si * m.pi;
-  const double d00 = f[0] * g[0] + f[1] * g[1] + f[2] * g[2], d01 = f[0] * g[3] + f[1] * g[4] + f[2] * g[5],
-               d02 = f[0] * g[6] + f[1] * g[7] + f[2] * g[8], d10 = f[3] * g[0] + f[4] * g[1] + f[5] * g[2],
-               d11 = f[3] * g[3] + f[4] * g[4] + f[5] * g[5], d12 = f[3] * g[6] + f[4] * g[7] + f[5] * g[8],
-               d20 = f[6] * g[0] + f[7] * g[1] + f[8] * g[2], d21 = f[6] * g[3] + f[7] * g[4] + f[8] * g[5],
-               d22 = f[6] * g[6] + f[7] * g[7] + f[8] * g[8];
-  blk[0] = a * d00, blk[1] = a * d10, blk[2] = a * d20;
-  blk[3] = a * d01, blk[4] = a * d11 + rot * d22, blk[5] = a * d21 - rot * d12;
-  blk[6] = a * d02, blk[7] = a * d12 - rot * d21, blk[8] = a * d22 + rot * d11;
-  if (pis != 0)
-    for (int q = 0; q < 3; q++)
-      for (int r = 0; r < 3; r++) blk[3 * q + r] += pis * f[3 * r + 2] * g[3 * q + 2];
-}
-
-// U's one column: the piston's v_z seen at its contacts, u_k = -F_k e_z v_z (it is body i);
-// C = 1/m_p.
-PetscErrorCode SetPistonLowRank(const World &w, const AssembleWork &wk, Assembly *a) {
+PetscErrorCode SetPistonLowRank(const World &w, Assembly *a) {
   const PetscInt piston = w.pistonId(), nc = w.c.size();
   Mat U;
   Vec C;
   PetscScalar *ua;
   PetscFunctionBeginUser;
-  PetscCall(MatCreateSeqDense(PETSC_COMM_SELF, 3 * nc, 1, nullptr, &U));
+  PetscCall(MatCreateDense(PetscObjectComm((PetscObject)a->fc.W), 3 * nc, PETSC_DECIDE, PETSC_DETERMINE, 1, nullptr, &U));
   PetscCall(MatDenseGetArrayWrite(U, &ua));
   std::fill(ua, ua + 3 * nc, 0.0);
-  for (PetscInt e = wk.start[piston]; e < wk.start[piston + 1]; e++) {
-    const PetscInt k = wk.list[e] >> 1;
-    ua[3 * k] = -w.c.n(2, k), ua[3 * k + 1] = -w.c.t1(2, k), ua[3 * k + 2] = -w.c.t2(2, k);
-  }
+  for (PetscInt k = 0; k < nc; k++)
+    if (w.c.i[k] == piston) ua[3 * k] = -w.c.n(2, k), ua[3 * k + 1] = -w.c.t1(2, k), ua[3 * k + 2] = -w.c.t2(2, k);
   PetscCall(MatDenseRestoreArrayWrite(U, &ua));
   PetscCall(VecCreateSeq(PETSC_COMM_SELF, 1, &C));
   PetscCall(VecSet(C, 1 / w.piston.mass));
@@ -75,7 +23,25 @@ PetscErrorCode SetPistonLowRank(const World &w, const AssembleWork &wk, Assembly
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-} // namespace
+PetscErrorCode AssembleRhs(const World &w, const Points &vfree, const Points &wfree, double vzfree, Assembly *a) {
+  const Contacts &c = w.c;
+  PetscScalar *q, *mu;
+  PetscFunctionBeginUser;
+  PetscCall(VecGetArray(a->fc.q, &q));
+  PetscCall(VecGetArray(a->fc.mu, &mu));
+  for (PetscInt k = 0; k < c.size(); k++) {
+    Jac Ji, Jj;
+    ContactJacobian(w, k, &Ji, &Jj);
+    const Vec3 u = Ji * BodyVelocity(w, c.i[k], vfree, wfree, vzfree) + Jj * BodyVelocity(w, c.j[k], vfree, wfree, vzfree);
+    q[3 * k] = u(0) + c.gap[k] / w.par.dt;
+    q[3 * k + 1] = u(1);
+    q[3 * k + 2] = u(2);
+    mu[k] = c.mu[k];
+  }
+  PetscCall(VecRestoreArray(a->fc.mu, &mu));
+  PetscCall(VecRestoreArray(a->fc.q, &q));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
 
 bool BodyHasDofs(const World &w, PetscInt b) {
   if (b < w.s.size()) return w.s.kind[b] == BodyKind::mobile;
@@ -165,14 +131,10 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
   for (PetscInt k = 0; k < nc; k++) {
     const PetscInt *p = wk.list.data() + first(c.i[k]), *pe = wk.list.data() + last(c.i[k]);
     const PetscInt *q = wk.list.data() + first(c.j[k]), *qe = wk.list.data() + last(c.j[k]);
-    while (p < pe || q < qe) {
-      const PetscInt l = std::min(p < pe ? *p >> 1 : PETSC_MAX_INT, q < qe ? *q >> 1 : PETSC_MAX_INT);
-      uint8_t code = 0;
-      if (p < pe && *p >> 1 == l) code |= kShareI | (*p++ & 1 ? kSideI : 0);
-      if (q < qe && *q >> 1 == l) code |= kShareJ | (*q++ & 1 ? kSideJ : 0);
+    ForEachCoupled(p, pe, q, qe, [&](PetscInt l, uint8_t code) {
       wk.cols[nz] = l;
       wk.code[nz++] = code;
-    }
+    });
     if (nz == wk.rowptr[k]) wk.cols[nz] = k, wk.code[nz++] = 0; // no body with dofs: a zero diagonal
     wk.rowptr[k + 1] = nz;
     wk.nnz[k] = nz - wk.rowptr[k];
@@ -214,23 +176,10 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
     PetscCall(MatSeqBAIJRestoreArray(a->fc.W, &v));
   }
 
-  PetscScalar *q, *mu;
-  PetscCall(VecGetArray(a->fc.q, &q));
-  PetscCall(VecGetArray(a->fc.mu, &mu));
-  for (PetscInt k = 0; k < nc; k++) {
-    Jac Ji, Jj; // q = H v_free + [g/dt, 0, 0]
-    ContactJacobian(w, k, &Ji, &Jj);
-    const Vec3 u = Ji * BodyVelocity(w, c.i[k], vfree, wfree, vzfree) + Jj * BodyVelocity(w, c.j[k], vfree, wfree, vzfree);
-    q[3 * k] = u(0) + c.gap[k] / w.par.dt;
-    q[3 * k + 1] = u(1);
-    q[3 * k + 2] = u(2);
-    mu[k] = c.mu[k];
-  }
-  PetscCall(VecRestoreArray(a->fc.mu, &mu));
-  PetscCall(VecRestoreArray(a->fc.q, &q));
+  PetscCall(AssembleRhs(w, vfree, wfree, vzfree, a));
   PetscCall(MatAssemblyBegin(a->fc.W, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(a->fc.W, MAT_FINAL_ASSEMBLY));
-  if (lowrank) PetscCall(SetPistonLowRank(w, wk, a));
+  if (lowrank) PetscCall(SetPistonLowRank(w, a));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

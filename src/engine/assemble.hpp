@@ -6,6 +6,7 @@
 // (zero: kinematic). One 3x6 Jacobian block per (contact, body) serves H, W, u and the update.
 #pragma once
 
+#include "engine/decomp.hpp"
 #include "engine/world.hpp"
 #include "solvers/fc.hpp"
 
@@ -46,6 +47,13 @@ struct Assembly {
 // Assembles W, q (using the free velocities) and mu for the current contacts.
 PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points &wfree,
                                double piston_vzfree, Assembly *a);
+// The same on a decomposed world (engine/decomp.hpp), collective on dec.comm(): W as MATMPIBAIJ,
+// one block row per contact the rank owns (global rows by an exclusive scan of the contact
+// counts), exactly preallocated; a block couples contacts of different ranks through a sphere
+// one of them holds as a ghost. The piston, touching grains on every rank, is always the
+// low-rank term: its coupling costs one reduction of U^T r per product.
+PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &dec, const Points &vfree,
+                                         const Points &wfree, double piston_vzfree, Assembly *a);
 // H as MATAIJ (3 nc x ndof) and diag(M^-1) as a Vec over the dofs: for checks and tests.
 PetscErrorCode AssembleH(const World &w, Mat *H, Vec *minv);
 

@@ -44,6 +44,13 @@ void CopySphere(const Spheres &from, PetscInt a, Spheres *to, PetscInt b) {
   to->dof[b] = -1;
 }
 
+void PackContact(const Contacts &c, PetscInt k, PetscInt gi, PetscInt gj, std::vector<double> *out) {
+  out->insert(out->end(), {(double)gi, (double)gj});
+  for (const Points *p : {&c.n, &c.t1, &c.t2})
+    for (int d = 0; d < 3; d++) out->push_back((*p)(d, k));
+  out->insert(out->end(), {c.gap[k], c.mu[k], c.r_world(0, k), c.r_world(1, k), c.r_world(2, k)});
+}
+
 uint64_t PairKey(PetscInt a, PetscInt b) { return (uint64_t)std::min(a, b) << 32 | (uint64_t)std::max(a, b); }
 
 // Indices of records (width doubles each) in ascending order of their first entry.
@@ -52,6 +59,30 @@ std::vector<PetscInt> OrderByFirst(const std::vector<double> &rec, PetscInt widt
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](PetscInt a, PetscInt b) { return rec[a * width] < rec[b * width]; });
   return order;
+}
+
+// Contacts from records (PackContact) on the bodies local(global id) gives, in ascending key
+// order; those with a body local() does not know (-1) are dropped.
+template <class Local>
+void SetContacts(const std::vector<double> &rec, Local local, Contacts *c) {
+  const PetscInt n = (PetscInt)rec.size() / kContactWidth;
+  std::vector<std::pair<uint64_t, PetscInt>> order(n);
+  for (PetscInt k = 0; k < n; k++)
+    order[k] = {PairKey((PetscInt)rec[k * kContactWidth], (PetscInt)rec[k * kContactWidth + 1]), k};
+  std::sort(order.begin(), order.end());
+  c->clear();
+  c->reserve(n);
+  for (const auto &[key, k] : order) {
+    const double *r = &rec[k * kContactWidth];
+    const PetscInt li = local((PetscInt)r[0]), lj = local((PetscInt)r[1]);
+    if (li < 0 || lj < 0) continue;
+    const PetscInt m = c->size();
+    c->push(li, lj, Vec3(r[2], r[3], r[4]), r[11], r[12]);
+    c->key[m] = key;
+    c->t1.col(m) = Vec3(r[5], r[6], r[7]);
+    c->t2.col(m) = Vec3(r[8], r[9], r[10]);
+    c->r_world.col(m) = Vec3(r[13], r[14], r[15]);
+  }
 }
 
 } // namespace
@@ -150,10 +181,7 @@ PetscErrorCode Decomposition::exchange(World *w, bool replicated) {
     if (slab[lo] != rank_ && replicated) continue;
     std::vector<double> *to = slab[lo] == rank_ ? &crec : &csend;
     if (to == &csend) cdest.push_back(slab[lo]);
-    to->insert(to->end(), {(double)gi, (double)gj});
-    for (const Points *p : {&c.n, &c.t1, &c.t2})
-      for (int d = 0; d < 3; d++) to->push_back((*p)(d, k));
-    to->insert(to->end(), {c.gap[k], c.mu[k], c.r_world(0, k), c.r_world(1, k), c.r_world(2, k)});
+    PackContact(c, k, gi, gj, to);
   }
   std::vector<double> ssend, srecv, crecv;
   std::vector<PetscInt> stay;
@@ -209,12 +237,14 @@ PetscErrorCode Decomposition::buildGhosts(World *w, Spheres *owned) {
   gid_.resize(nowned_ + nghost);
   std::vector<PetscInt> leaves(nghost);
   std::vector<PetscSFNode> roots(nghost);
+  ghost_owner_.resize(nghost);
   for (PetscInt g = 0; g < nghost; g++) {
     const double *rec = &recv[order[g] * kSphereWidth];
     UnpackSphere(rec, owned, nowned_ + g);
     gid_[nowned_ + g] = (PetscInt)rec[0];
     leaves[g] = nowned_ + g;
     roots[g] = {(PetscInt)rec[17], (PetscInt)rec[18]};
+    ghost_owner_[g] = (PetscMPIInt)rec[17];
   }
   PetscCall(PetscSFDestroy(&ghost_sf_));
   PetscCall(PetscSFCreate(comm_, &ghost_sf_));
@@ -229,25 +259,30 @@ PetscErrorCode Decomposition::buildGhosts(World *w, Spheres *owned) {
 // key order as detection makes them. A contact whose other body is no longer within reach has
 // opened beyond the alert distance and is dropped.
 void Decomposition::remapContacts(World *w, const std::vector<double> &rec) {
-  const PetscInt n = (PetscInt)rec.size() / kContactWidth;
-  std::vector<std::pair<uint64_t, PetscInt>> order(n);
-  for (PetscInt k = 0; k < n; k++)
-    order[k] = {PairKey((PetscInt)rec[k * kContactWidth], (PetscInt)rec[k * kContactWidth + 1]), k};
-  std::sort(order.begin(), order.end());
-  Contacts &c = w->c;
-  c.clear();
-  c.reserve(n);
-  for (const auto &[key, k] : order) {
-    const double *r = &rec[k * kContactWidth];
-    const PetscInt li = localBody(*w, (PetscInt)r[0]), lj = localBody(*w, (PetscInt)r[1]);
-    if (li < 0 || lj < 0) continue;
-    const PetscInt m = c.size();
-    c.push(li, lj, Vec3(r[2], r[3], r[4]), r[11], r[12]);
-    c.key[m] = key;
-    c.t1.col(m) = Vec3(r[5], r[6], r[7]);
-    c.t2.col(m) = Vec3(r[8], r[9], r[10]);
-    c.r_world.col(m) = Vec3(r[13], r[14], r[15]);
-  }
+  SetContacts(rec, [&](PetscInt g) { return localBody(*w, g); }, &w->c);
+}
+
+PetscErrorCode Decomposition::gather(const World &w, World *global) const {
+  std::vector<double> ssend, srecv, csend, crecv;
+  PetscFunctionBeginUser;
+  for (PetscInt b = 0; b < nowned_; b++) PackSphere(w.s, b, gid_[b], rank_, b, &ssend);
+  for (PetscInt k = 0; k < w.c.size(); k++) PackContact(w.c, k, globalBody(w, w.c.i[k]), globalBody(w, w.c.j[k]), &csend);
+  PetscCall(SendRecords(comm_, kSphereWidth, ssend, std::vector<PetscMPIInt>(nowned_, 0), &srecv));
+  PetscCall(SendRecords(comm_, kContactWidth, csend, std::vector<PetscMPIInt>(w.c.size(), 0), &crecv));
+  if (rank_ != 0) PetscFunctionReturn(PETSC_SUCCESS);
+  global->par = w.par;
+  global->planes = w.planes;
+  global->piston = w.piston;
+  global->mu_spheres = w.mu_spheres;
+  global->t = w.t;
+  global->step = w.step;
+  global->s.resize(ntotal_);
+  PetscCheck((PetscInt)srecv.size() == ntotal_ * kSphereWidth, PETSC_COMM_SELF, PETSC_ERR_PLIB,
+             "decomposition: gathered %zu spheres of %" PetscInt_FMT, srecv.size() / kSphereWidth, ntotal_);
+  for (size_t e = 0; e < srecv.size(); e += kSphereWidth) UnpackSphere(&srecv[e], &global->s, (PetscInt)srecv[e]);
+  global->numberDofs();
+  SetContacts(crecv, [](PetscInt g) { return g; }, &global->c);
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 PetscErrorCode Decomposition::refreshGhosts(World *w) const {

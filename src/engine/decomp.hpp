@@ -40,6 +40,11 @@ public:
   // zeroes the ghost columns. Sums over ranks in the order PETSc reduces them.
   PetscErrorCode addGhostsToOwners(Points *p) const;
 
+  // On rank 0, the whole world as one rank holds it: spheres by global id, contacts in global
+  // body numbering and ascending key order (as one-rank detection makes them), dofs numbered.
+  // Other ranks' *global is left alone. Collective.
+  PetscErrorCode gather(const World &w, World *global) const;
+
   PetscMPIInt slabOf(double y) const;
   // Whether y lies within reach of slab r (minimum image in a periodic direction).
   bool withinReach(double y, PetscMPIInt r) const;
@@ -50,6 +55,9 @@ public:
   double rmax() const { return rmax_; }
   double reach() const { return reach_; }
   PetscInt globalId(PetscInt b) const { return gid_[b]; } // of local sphere b
+  // The rank owning local sphere b (this one for its own spheres).
+  PetscMPIInt ownerOf(PetscInt b) const { return b < nowned_ ? rank_ : ghost_owner_[b - nowned_]; }
+  PetscMPIInt rank() const { return rank_; }
   // Global body id of local body b (sphere, plane or piston of w).
   PetscInt globalBody(const World &w, PetscInt b) const;
   // Local body of global body g, -1 if this rank holds no copy.
@@ -67,6 +75,7 @@ private:
   bool periodic_ = false;
   PetscInt ntotal_ = 0, nowned_ = 0;
   std::vector<PetscInt> gid_;
+  std::vector<PetscMPIInt> ghost_owner_;
   PetscSF ghost_sf_ = nullptr; // leaves: ghost columns; roots: the owners' columns
   MPI_Datatype vec3_ = MPI_DATATYPE_NULL;
 };

@@ -8,7 +8,8 @@
 namespace delassus {
 
 PetscLogEvent Stepper::ev_detect = 0, Stepper::ev_assemble = 0, Stepper::ev_solve = 0,
-              Stepper::ev_update = 0, Stepper::ev_measure = 0, Stepper::ev_output = 0;
+              Stepper::ev_update = 0, Stepper::ev_measure = 0, Stepper::ev_output = 0,
+              Stepper::ev_migrate = 0;
 
 PetscErrorCode Stepper::RegisterEvents() {
   PetscFunctionBeginUser;
@@ -21,6 +22,7 @@ PetscErrorCode Stepper::RegisterEvents() {
   PetscCall(PetscLogEventRegister("Update", id, &ev_update));
   PetscCall(PetscLogEventRegister("Measure", id, &ev_measure));
   PetscCall(PetscLogEventRegister("Output", id, &ev_output));
+  PetscCall(PetscLogEventRegister("Migrate", id, &ev_migrate));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -33,7 +35,7 @@ Stepper::~Stepper() {
 PetscErrorCode Stepper::setUp() {
   PetscFunctionBeginUser;
   PetscCall(RegisterEvents());
-  PetscCall(FCSolverCreateFromOptions(PETSC_COMM_SELF, "fc_", &solver_));
+  PetscCall(FCSolverCreateFromOptions(dec_ ? dec_->comm() : PETSC_COMM_SELF, "fc_", &solver_));
   PetscOptionsBegin(PETSC_COMM_WORLD, "assemble_", "Assembly of W", "Stepper");
   PetscCall(PetscOptionsInt("-lowrank_min_contacts",
                             "The piston goes into W as a low-rank term U C U^T when it has at least this many "
@@ -58,7 +60,8 @@ PetscErrorCode Stepper::checkFinite() const {
 }
 
 // 1. Free velocities: mobile bodies under gravity (and the piston under its load), driven
-// bodies at their prescribed velocity.
+// bodies at their prescribed velocity. A ghost's are its owner's: the same arithmetic on the
+// state migrate() or distribute() just copied.
 void Stepper::freeVelocities() {
   World &w = *w_;
   const Spheres &s = w.s;
@@ -76,7 +79,8 @@ void Stepper::freeVelocities() {
 // 3-4. H, W and q; r starts from last step's world impulse seen in this step's frame.
 PetscErrorCode Stepper::assemble() {
   PetscFunctionBeginUser;
-  PetscCall(AssembleProblem(*w_, vfree_, wfree_, vzfree_, &asm_));
+  if (dec_) PetscCall(AssembleProblemDecomposed(*w_, *dec_, vfree_, wfree_, vzfree_, &asm_));
+  else PetscCall(AssembleProblem(*w_, vfree_, wfree_, vzfree_, &asm_));
   const Contacts &c = w_->c;
   PetscCall(VecDestroy(&r_));
   PetscCall(VecDestroy(&u_));
@@ -102,17 +106,24 @@ PetscErrorCode Stepper::solve(FCResult *res) {
 }
 
 // 6. Velocities from the impulses (v+ = v_free + M^-1 H^T r), then positions; each contact's
-// impulse is kept in world coordinates for the next step's warm start.
+// impulse is kept in world coordinates for the next step's warm start. Decomposed, the changes
+// a rank's contacts make to ghosts are summed into their owners (and the piston's over all
+// ranks); step() migrates the spheres that left their slab once the step is measured.
 PetscErrorCode Stepper::update() {
   World &w = *w_;
   Spheres &s = w.s;
   const Contacts &c = w.c;
   const double dt = w.par.dt;
-  const PetscInt n = s.size();
+  const PetscInt n = s.size(), nown = dec_ ? dec_->owned() : n;
   PetscFunctionBeginUser;
   s.v = vfree_;
   s.w = wfree_;
   w.piston.vz = vzfree_;
+  Points dv_all, dw_all;
+  double dvz = 0;
+  if (dec_) dv_all.setZero(3, n), dw_all.setZero(3, n);
+  Points &tv = dec_ ? dv_all : s.v, &tw = dec_ ? dw_all : s.w;
+  double &tvz = dec_ ? dvz : w.piston.vz;
   const PetscScalar *ra;
   PetscCall(VecGetArrayRead(r_, &ra));
   for (PetscInt k = 0; k < c.size(); k++) {
@@ -123,10 +134,10 @@ PetscErrorCode Stepper::update() {
       if (!BodyHasDofs(w, b)) continue;
       const Vec6 dv = BodyInvMass(w, b).cwiseProduct(J->transpose() * r);
       if (b < n) {
-        s.v.col(b) += dv.head<3>();
-        s.w.col(b) += dv.tail<3>();
+        tv.col(b) += dv.head<3>();
+        tw.col(b) += dv.tail<3>();
       } else {
-        w.piston.vz += dv(2);
+        tvz += dv(2);
       }
     }
     Mat3 F;
@@ -134,7 +145,15 @@ PetscErrorCode Stepper::update() {
     w.c.r_world.col(k) = F * r;
   }
   PetscCall(VecRestoreArrayRead(r_, &ra));
-  for (PetscInt b = 0; b < n; b++) {
+  if (dec_) {
+    PetscCall(dec_->addGhostsToOwners(&dv_all));
+    PetscCall(dec_->addGhostsToOwners(&dw_all));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &dvz, 1, MPI_DOUBLE, MPI_SUM, dec_->comm()));
+    s.v += dv_all;
+    s.w += dw_all;
+    w.piston.vz += dvz;
+  }
+  for (PetscInt b = 0; b < nown; b++) {
     if (s.kind[b] != BodyKind::mobile) s.v.col(b) = s.v_drive.col(b);
     s.x.col(b) += dt * s.v.col(b);
     if (w.par.periodic_y) {
@@ -155,7 +174,7 @@ PetscErrorCode Stepper::measure(const FCResult &res, StepRecord *rec) const {
   const World &w = *w_;
   const Spheres &s = w.s;
   const Contacts &c = w.c;
-  const PetscInt n = s.size();
+  const PetscInt n = dec_ ? dec_->owned() : s.size();
   PetscFunctionBeginUser;
   rec->step = w.step;
   rec->t = w.t;
@@ -174,9 +193,9 @@ PetscErrorCode Stepper::measure(const FCResult &res, StepRecord *rec) const {
     const Vec3 R = c.r_world.col(k);
     const double rn = ra[3 * k];
     if (rn > 0) rec->n_closed++;
-    const PetscInt i = c.i[k];
-    if (i >= n && i < w.pistonId())
-      for (int d = 0; d < 3; d++) rec->plane_force[3 * (i - n) + d] -= R(d) / w.par.dt;
+    const PetscInt i = c.i[k], ns = s.size();
+    if (i >= ns && i < w.pistonId())
+      for (int d = 0; d < 3; d++) rec->plane_force[3 * (i - ns) + d] -= R(d) / w.par.dt;
     if (i == w.pistonId()) rec->piston_force += rn / w.par.dt;
   }
   PetscCall(VecRestoreArrayRead(r_, &ra));
@@ -185,6 +204,15 @@ PetscErrorCode Stepper::measure(const FCResult &res, StepRecord *rec) const {
     if (s.kind[b] == BodyKind::mobile)
       ke += 0.5 * s.v.col(b).squaredNorm() / s.invm(b) +
             (s.invI(b) > 0 ? 0.5 * s.w.col(b).squaredNorm() / s.invI(b) : 0.0);
+  if (dec_) { // sums over the ranks' own contacts and spheres
+    const MPI_Comm comm = dec_->comm();
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, rec->plane_force.data(), (PetscMPIInt)rec->plane_force.size(), MPI_DOUBLE,
+                               MPI_SUM, comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &rec->piston_force, 1, MPI_DOUBLE, MPI_SUM, comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &ke, 1, MPI_DOUBLE, MPI_SUM, comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &rec->n_closed, 1, MPIU_INT, MPI_SUM, comm));
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &rec->n_contacts, 1, MPIU_INT, MPI_SUM, comm));
+  }
   if (w.piston.active) ke += 0.5 * w.piston.mass * w.piston.vz * w.piston.vz;
   rec->kinetic = ke;
   PetscFunctionReturn(PETSC_SUCCESS);
@@ -213,7 +241,7 @@ PetscErrorCode Stepper::step(StepRecord *rec) {
   double seconds_measure;
   PetscCall(GuardStep(*w_));
   freeVelocities();
-  PetscCall(Stage(ev_detect, &rec->seconds_detect, [&] { return DetectContacts(w_, &detect_); }));
+  PetscCall(Stage(ev_detect, &rec->seconds_detect, [&] { return DetectContacts(w_, &detect_, dec_); }));
   PetscCall(Stage(ev_assemble, &rec->seconds_assemble, [&] { return assemble(); }));
   asm_.fc.name = "step " + std::to_string(w_->step + 1); // the number it will have, as in /timeseries/step and the dump file name
   double t_obs = MPI_Wtime();
@@ -226,6 +254,12 @@ PetscErrorCode Stepper::step(StepRecord *rec) {
   PetscCall(Stage(ev_update, &rec->seconds_update, [&] { return update(); }));
   rec->seconds_total = MPI_Wtime() - t0 - t_obs;
   PetscCall(Stage(ev_measure, &seconds_measure, [&] { return measure(res, rec); }));
+  if (dec_) {
+    double seconds_migrate = 0;
+    PetscCall(Stage(ev_migrate, &seconds_migrate, [&] { return dec_->migrate(w_); }));
+    rec->seconds_update += seconds_migrate;
+    rec->seconds_total += seconds_migrate;
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

@@ -34,9 +34,13 @@ public:
   virtual PetscErrorCode afterSolve(PetscInt step, const FCProblem &p, Vec r, Vec u, const FCResult &res) = 0;
 };
 
+// With a decomposition (engine/decomp.hpp) the step is collective on dec->comm(): w is the
+// rank's part (its spheres, then ghosts), W is MATMPIBAIJ over all ranks' contacts, the
+// velocity changes of ghosts go back to their owners, and the spheres migrate after moving.
+// The record holds sums over all ranks.
 class Stepper {
 public:
-  explicit Stepper(World *w) : w_(w) {}
+  explicit Stepper(World *w, Decomposition *dec = nullptr) : w_(w), dec_(dec) {}
   ~Stepper();
   // Creates the solver from -fc_* options and registers the log events.
   PetscErrorCode setUp();
@@ -47,7 +51,7 @@ public:
   const Assembly &assembly() const { return asm_; }
   Vec impulses() const { return r_; } // r of the last step, 3 per contact (local frames)
 
-  static PetscLogEvent ev_detect, ev_assemble, ev_solve, ev_update, ev_measure, ev_output;
+  static PetscLogEvent ev_detect, ev_assemble, ev_solve, ev_update, ev_measure, ev_output, ev_migrate;
   static PetscErrorCode RegisterEvents();
 
 private:
@@ -58,6 +62,7 @@ private:
   PetscErrorCode measure(const FCResult &res, StepRecord *rec) const;
   PetscErrorCode checkFinite() const;
   World *w_;
+  Decomposition *dec_;
   std::unique_ptr<FCSolver> solver_;
   std::vector<StepObserver *> observers_;
   DetectWork detect_; // detection buffers, kept from step to step
