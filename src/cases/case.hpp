@@ -3,6 +3,7 @@
 #pragma once
 
 #include "io/output.hpp"
+#include "engine/decomp.hpp"
 #include "engine/step.hpp"
 #include "engine/world.hpp"
 
@@ -57,7 +58,22 @@ public:
   // tighter one than the rest of the run); 0 keeps -fc_atol.
   virtual PetscReal solverAtol() const { return 0; }
   virtual bool endsRun() const { return false; }
+  // Whether it runs on a world decomposed over several ranks (engine/decomp.hpp).
+  virtual bool runsDecomposed() const { return false; }
+  // A decomposed run gives the case its decomposition after build(): from then on w is the
+  // rank's part (its spheres, then ghosts, by global id), the StepRecord holds sums over all
+  // ranks, and only rank 0 has the output file open.
+  void setDecomposition(const Decomposition *dec) { dec_ = dec; }
+  // Before a checkpoint of a decomposed run (collective): per-rank sums summed into rank 0's,
+  // whose saveState() the checkpoint holds, and zeroed elsewhere; loadState() on another rank
+  // starts them from zero.
+  virtual PetscErrorCode collectState() { return PETSC_SUCCESS; }
   std::string name;
+
+protected:
+  const Decomposition *dec_ = nullptr;
+  // Whether this rank writes the run file (rank 0, or the only one).
+  bool writes() const { return !dec_ || dec_->rank() == 0; }
 };
 
 using CaseCreateFn = std::unique_ptr<Case> (*)();

@@ -10,6 +10,7 @@ namespace {
 
 class CasePacking : public Case {
 public:
+  bool runsDecomposed() const override { return true; } // builds the bodies, steers nothing
   PetscErrorCode setFromOptions() override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(PETSC_COMM_WORLD, "packing_", "Random packing options", "Case");

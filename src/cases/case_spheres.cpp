@@ -12,6 +12,7 @@ namespace {
 
 class CaseSpheres : public Case {
 public:
+  bool runsDecomposed() const override { return true; } // builds the bodies, steers nothing
   PetscErrorCode setFromOptions() override {
     PetscFunctionBeginUser;
     PetscOptionsBegin(PETSC_COMM_WORLD, "spheres_", "Spheres listed one by one (-case_type spheres)", "Case");

@@ -25,6 +25,13 @@ public:
   Decomposition &operator=(const Decomposition &) = delete;
   ~Decomposition();
 
+  // The communicator alone, for what is created before the world is built (the step's solver);
+  // setUp() completes it.
+  void setComm(MPI_Comm comm) {
+    comm_ = comm;
+    (void)MPI_Comm_rank(comm, &rank_);
+    (void)MPI_Comm_size(comm, &size_);
+  }
   // reach: how far beyond its slab a rank sees (2 R_max + alert distance, the detection reach).
   PetscErrorCode setUp(MPI_Comm comm, const WorldParams &par, double reach);
   // From a world built alike on every rank (global id = index): each rank keeps its slab's
@@ -48,6 +55,7 @@ public:
   PetscMPIInt slabOf(double y) const;
   // Whether y lies within reach of slab r (minimum image in a periodic direction).
   bool withinReach(double y, PetscMPIInt r) const;
+  bool distributed() const { return ntotal_ > 0; } // until distribute(), a rank holds the whole world
   PetscInt owned() const { return nowned_; }
   PetscInt total() const { return ntotal_; }
   // Radii over all ranks: the alert distance and the detection reach depend on them.

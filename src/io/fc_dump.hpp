@@ -23,6 +23,7 @@ public:
   // Reads -fc_dump_steps, -fc_dump_every, -fc_dump_dir (default: the run's output directory).
   PetscErrorCode setFromOptions(const std::string &output_dir);
   bool wants(PetscInt step) const;
+  bool active() const { return every_ > 0 || !steps_.empty(); }
   // Before the solve of step n: keeps a copy of the warm-start r when n is dumped.
   PetscErrorCode beforeSolve(PetscInt step, const FCProblem &p, Vec r) override;
   // After it: writes <dir>/step_<n>.hdf5 with the problem, r, u and the kept guess.

@@ -195,8 +195,7 @@ PetscErrorCode Output::record(const StepRecord &rec) {
 
 PetscErrorCode Output::snapshot(const World &w, double lambda, bool force) {
   PetscFunctionBeginUser;
-  if (file_ < 0 || w.step == last_snapshot_step_) PetscFunctionReturn(PETSC_SUCCESS);
-  if (!force && (every_ == 0 || w.step % every_)) PetscFunctionReturn(PETSC_SUCCESS);
+  if (!snapshotDue(w.step, force)) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(PetscLogEventBegin(Stepper::ev_output, 0, 0, 0, 0));
   const PetscInt n = w.s.size(), k = (PetscInt)snaps_.size();
   H5Handle g;

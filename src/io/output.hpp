@@ -28,6 +28,10 @@ public:
   // stopped) hold NaN, so that every series lines up with /timeseries/step.
   void recordExtra(const std::string &name, double v);
   PetscErrorCode snapshot(const World &w, double lambda, bool force = false);
+  // Whether snapshot() of step would write (false while no file is open).
+  bool snapshotDue(PetscInt step, bool force) const {
+    return file_ >= 0 && step != last_snapshot_step_ && (force || (every_ > 0 && step % every_ == 0));
+  }
   // Checkpoint: the series so far, the snapshot list and the bytes of the partial file
   // (flushed first). loadState replaces open() on restart: it rewrites the file from the saved
   // bytes, reopens it and replaces /options with this run's options.

@@ -59,14 +59,18 @@ PetscErrorCode RunControlCheckEnd(const RunControl *rc, bool case_ends_run) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-bool AtRest(const World &w, double vmax, double fraction) {
-  PetscInt mobile = 0, slow = 0;
-  for (PetscInt b = 0; b < w.s.size(); b++)
+// Over the spheres of w.s's first nown columns (a rank's own, decomposed), summed over comm.
+PetscErrorCode AtRest(const World &w, PetscInt nown, MPI_Comm comm, double vmax, double fraction, bool *rest) {
+  PetscInt count[2] = {0, 0}; // mobile, slow
+  PetscFunctionBeginUser;
+  for (PetscInt b = 0; b < nown; b++)
     if (w.s.kind[b] == BodyKind::mobile) {
-      mobile++;
-      slow += w.s.v.col(b).norm() <= vmax;
+      count[0]++;
+      count[1] += w.s.v.col(b).norm() <= vmax;
     }
-  return slow >= fraction * mobile && (!w.piston.active || std::fabs(w.piston.vz) <= vmax);
+  PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, count, 2, MPIU_INT, MPI_SUM, comm));
+  *rest = count[1] >= fraction * count[0] && (!w.piston.active || std::fabs(w.piston.vz) <= vmax);
+  PetscFunctionReturn(PETSC_SUCCESS);
 }
 
 // -checkpoint_every k (steps; 0: only at the end), -checkpoint_dir (default <output dir>/checkpoint;
@@ -164,16 +168,52 @@ PetscErrorCode CheckpointLoad(CheckpointControl *cc, World *w, Output *out, Case
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-// The particles are not decomposed yet (issue 13): N ranks would run N copies of the run,
-// racing for its files.
-PetscErrorCode RequireOneRank() {
-  PetscMPIInt size;
+// Rank 0's restored world, case state and first step to every rank (which built the same bodies).
+PetscErrorCode BroadcastState(World *w, CheckpointControl *cc, Case *cs) {
+  PetscMPIInt rank;
+  std::vector<char> cbytes;
   PetscFunctionBeginUser;
-  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
-  PetscCheck(size == 1, PETSC_COMM_WORLD, PETSC_ERR_SUP,
-             "a simulation runs on one rank (its particles are not decomposed over ranks yet), not on the %d "
-             "ranks it was started on: run it without mpiexec (delassus-fc solves FCLIB problems on many ranks)",
-             size);
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  ByteWriter o;
+  if (rank == 0) {
+    WorldSave(*w, &o);
+    o.put<int64_t>(cc->step0);
+    PetscCall(cs->saveState(&cbytes));
+    o.putVector(cbytes);
+  }
+  std::vector<char> bytes = o.bytes();
+  int64_t n = (int64_t)bytes.size();
+  PetscCallMPI(MPI_Bcast(&n, 1, MPI_INT64_T, 0, PETSC_COMM_WORLD));
+  bytes.resize((size_t)n);
+  PetscCallMPI(MPI_Bcast(bytes.data(), (PetscMPIInt)n, MPI_CHAR, 0, PETSC_COMM_WORLD));
+  if (rank == 0) PetscFunctionReturn(PETSC_SUCCESS);
+  ByteReader in(bytes, "the restored world");
+  int64_t step0;
+  PetscCall(WorldLoad(w, &in));
+  PetscCall(in.get(&step0));
+  cc->step0 = (PetscInt)step0;
+  PetscCall(in.getVector(&cbytes));
+  PetscCall(cs->loadState(w, cbytes));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+// On several ranks the particles are decomposed (engine/decomp.hpp); what is not decomposed
+// yet refuses with one line rather than run N copies or give wrong numbers.
+PetscErrorCode RequireDecomposable(const Case &cs, const std::string &type, const FCSolver &solver, const FCDump &dump,
+                                   const ShadowSolvers &shadows, PetscMPIInt size) {
+  PetscFunctionBeginUser;
+  const std::string what = !cs.runsDecomposed() ? "-case_type " + type + " is"
+                           : dump.active()      ? "FCLIB dumps (-fc_dump_*) are"
+                           : shadows.active()   ? "shadow solvers (-fc_shadow_types) are"
+                                                : "";
+  PetscCheck(what.empty(), PETSC_COMM_WORLD, PETSC_ERR_SUP, "on %d ranks: %s not decomposed over ranks yet; run without mpiexec",
+             size, what.c_str());
+  // nsgs's hybrid is Jacobi across ranks: contacts of two ranks on one body (a grain on a slab
+  // face, the piston) each answer the whole of its motion, and on the small split-bottom cell
+  // it diverged (residual 1.1 after 3000 sweeps on 2 ranks, 3e-5 on one; docs/parallel.md).
+  PetscCheck(solver.type() != "nsgs", PETSC_COMM_WORLD, PETSC_ERR_SUP,
+             "on %d ranks: -fc_type nsgs does not converge across ranks (Jacobi between them); use -fc_type apgd, "
+             "pjacobi or newton_fb", size);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -190,9 +230,15 @@ PetscErrorCode RunMain() {
   std::string cname;
   PetscCall(CaseCreateFromOptions(&cs, &cname));
   PetscCall(cs->setFromOptions()); // before the world's: it may replace deprecated names by -world_ ones
+  PetscMPIInt size, rank;
+  PetscCallMPI(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  PetscCallMPI(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  const bool many = size > 1, io = rank == 0; // decomposed; the rank that writes the run file
   World w;
   PetscCall(WorldSetFromOptions(&w));
-  Stepper st(&w);
+  Decomposition dec; // several ranks: each steps its slab's spheres (every rank builds them all alike)
+  if (many) dec.setComm(PETSC_COMM_WORLD);
+  Stepper st(&w, many ? &dec : nullptr);
   PetscCall(st.setUp());
   Output out;
   PetscCall(out.setFromOptions(cname));
@@ -211,31 +257,68 @@ PetscErrorCode RunMain() {
   if (help) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(CheckOptionsUsed());
   PetscCall(RunControlCheckEnd(&rc, cs->endsRun()));
-  PetscCall(RequireOneRank());
+  if (many) PetscCall(RequireDecomposable(*cs, cs->name, st.solver(), dump, shadows, size));
 
   PetscCall(cs->build(&w));
   w.numberDofs();
   PetscCall(WorldValidate(w));
+  const PetscInt nspheres = w.s.size();
+  if (many) {
+    const double rmin = nspheres ? w.s.radius.minCoeff() : 1, rmax = nspheres ? w.s.radius.maxCoeff() : 1;
+    PetscCall(dec.setUp(PETSC_COMM_WORLD, w.par, 2 * rmax + w.par.alert * rmin));
+    cs->setDecomposition(&dec);
+  }
   st.addObserver(&dump);
   CrashObserver crash;
   st.addObserver(&crash);
   st.addObserver(&shadows);
 
+  // Decomposed, rank 0 writes the whole world gathered by global id (rank 0 decides when).
+  auto snapshot = [&](double lambda, bool force) -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    if (!many) PetscCall(out.snapshot(w, lambda, force));
+    else {
+      int due = io && out.snapshotDue(w.step, force);
+      PetscCallMPI(MPI_Bcast(&due, 1, MPI_INT, 0, PETSC_COMM_WORLD));
+      World whole;
+      if (due) PetscCall(dec.gather(w, &whole));
+      if (due && io) PetscCall(out.snapshot(whole, lambda, force));
+    }
+    PetscFunctionReturn(PETSC_SUCCESS);
+  };
+
+  // Until distributed, every rank holds the whole world: rank 0 restores it, or writes its
+  // first snapshot, alone.
   cc.step0 = w.step;
   if (cc.restart) {
-    PetscCall(CheckpointLoad(&cc, &w, &out, cs.get()));
+    if (io) PetscCall(CheckpointLoad(&cc, &w, &out, cs.get()));
+    if (many) PetscCall(BroadcastState(&w, &cc, cs.get()));
   } else {
-    PetscCall(OutputDirClaim(out, cc.dir, overwrite));
-    PetscCall(out.open());
-    PetscCall(out.snapshot(w, 0, true));
+    if (io) PetscCall(OutputDirClaim(out, cc.dir, overwrite));
+    if (io) PetscCall(out.open());
+    if (io) PetscCall(out.snapshot(w, 0, true));
   }
+  if (many) PetscCall(dec.distribute(&w));
+  // Decomposed, a checkpoint is the gathered world, written by rank 0 as one rank writes it:
+  // a restart on any number of ranks distributes it again.
+  auto checkpoint = [&]() -> PetscErrorCode {
+    PetscFunctionBeginUser;
+    if (!many) PetscCall(CheckpointSave(&cc, w, &out, *cs));
+    else {
+      World whole;
+      PetscCall(dec.gather(w, &whole));
+      PetscCall(cs->collectState());
+      if (io) PetscCall(CheckpointSave(&cc, whole, &out, *cs));
+    }
+    PetscFunctionReturn(PETSC_SUCCESS);
+  };
   Provenance prov; // this run's record in the file, appended after those of the runs it continues
-  PetscCall(prov.begin(out.file(), {DELASSUS_GIT_COMMIT, DELASSUS_BUILD_TYPE}));
+  if (io) PetscCall(prov.begin(out.file(), {DELASSUS_GIT_COMMIT, DELASSUS_BUILD_TYPE}));
   // A first checkpoint, so that a run killed before its first -checkpoint_every can restart
   // too (and a branch restarted from another directory is restartable from its own).
-  if (cc.enabled && (!cc.restart || cc.restart_dir != cc.dir)) PetscCall(CheckpointSave(&cc, w, &out, *cs));
+  if (cc.enabled && (!cc.restart || cc.restart_dir != cc.dir)) PetscCall(checkpoint());
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: case %s, %" PetscInt_FMT " spheres, %zu planes%s, dt %g s, solver %s -> %s\n",
-                        cname.c_str(), w.s.size(), w.planes.size(), w.piston.active ? ", piston" : "", w.par.dt,
+                        cname.c_str(), nspheres, w.planes.size(), w.piston.active ? ", piston" : "", w.par.dt,
                         st.solver().type().c_str(), out.path().c_str()));
   const double wall0 = MPI_Wtime();
   double last_progress = wall0;
@@ -254,13 +337,16 @@ PetscErrorCode RunMain() {
     PetscCall(st.step(&rec));
     PetscCall(PetscLogEventBegin(Stepper::ev_measure, 0, 0, 0, 0));
     PetscCall(cs->afterStep(w, st, &rec, &out));
-    PetscCall(out.record(rec));
+    if (io) PetscCall(out.record(rec));
     PetscCall(PetscLogEventEnd(Stepper::ev_measure, 0, 0, 0, 0));
-    PetscCall(out.snapshot(w, rec.lambda));
+    PetscCall(snapshot(rec.lambda, false));
     CrashPoint(CrashAt::after_step, w.step);
-    if (cc.enabled && cc.every > 0 && w.step % cc.every == 0) PetscCall(CheckpointSave(&cc, w, &out, *cs));
+    if (cc.enabled && cc.every > 0 && w.step % cc.every == 0) PetscCall(checkpoint());
     const double now = MPI_Wtime();
-    const bool rest = rc.until_rest && w.step - step0 >= rc.min_steps && AtRest(w, rc.rest_velocity, rc.rest_fraction);
+    bool rest = false;
+    if (rc.until_rest && w.step - step0 >= rc.min_steps)
+      PetscCall(AtRest(w, many ? dec.owned() : w.s.size(), many ? dec.comm() : PETSC_COMM_SELF, rc.rest_velocity,
+                       rc.rest_fraction, &rest));
     if (rc.progress_seconds > 0 && now - last_progress >= rc.progress_seconds) {
       last_progress = now;
       const double rate = (w.step - wall_step0) / (now - wall0);
@@ -284,10 +370,10 @@ PetscErrorCode RunMain() {
       break;
     }
   }
-  PetscCall(out.snapshot(w, rec.lambda, true));
-  if (cc.enabled) PetscCall(CheckpointSave(&cc, w, &out, *cs));
+  PetscCall(snapshot(rec.lambda, true));
+  if (cc.enabled) PetscCall(checkpoint());
   PetscCall(cs->finish(w, &out));
-  PetscCall(out.close());
+  if (io) PetscCall(out.close());
   PetscCall(PetscPrintf(PETSC_COMM_WORLD, "delassus: %" PetscInt_FMT " steps in %.2f s; wrote %s\n", w.step - wall_step0,
                         MPI_Wtime() - wall0, out.path().c_str()));
   PetscFunctionReturn(PETSC_SUCCESS);

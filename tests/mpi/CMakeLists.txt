@@ -8,3 +8,12 @@ foreach(n 2 3)
                         --delassus $<TARGET_FILE:delassus> --out ${CMAKE_CURRENT_BINARY_DIR}/fail_fast_n${n}
                 LABELS mpi PROCESSORS 2 TIMEOUT 240)
 endforeach()
+
+# Checkpoints of a run on N ranks: restart on N ranks bit-identical, on one rank valid.
+foreach(n 2 3)
+  delassus_test(NAME mpi.restart.n${n}
+                COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py --ranks ${n}
+                        --mpiexec ${MPIEXEC_EXECUTABLE} --delassus $<TARGET_FILE:delassus>
+                        --out ${CMAKE_CURRENT_BINARY_DIR}/restart_n${n}
+                LABELS mpi PROCESSORS 2 TIMEOUT 300)
+endforeach()

@@ -1,11 +1,14 @@
 #!/usr/bin/python3
 """Verification cases of the time step against closed-form answers.
 
-    verify.py [Verification.test_CASE ...]   (CASE as in CASES, '-' written '_')
+    verify.py [--ranks N] [Verification.test_CASE ...]   (CASE as in CASES, '-' written '_')
 
 Runs build/delassus on cases/verification/<file>.yaml into a temporary directory and checks
-the numbers in its HDF5 output. Each check prints what it compares and fails loudly.
+the numbers in its HDF5 output. Each check prints what it compares and fails loudly. With
+--ranks N > 1 delassus runs under mpiexec -n N (with -fc_type apgd), its particles decomposed
+over the ranks: the same closed forms hold.
 """
+import argparse
 import os
 import subprocess
 import tempfile
@@ -24,8 +27,11 @@ RHO = 2400.0
 
 def run(case_file, *opts):
     out = tempfile.mkdtemp(prefix="delassus-verify-")
-    cmd = [os.path.join(BIN, "delassus"), "-options_file_yaml", os.path.join(SRC, "cases", "verification", case_file),
-           "-output_dir", out, "-run_progress_seconds", "0", *opts]
+    ranks = getattr(harness.TestCase.args, "ranks", 1)
+    mpi = [harness.TestCase.args.mpiexec, "-q", "-n", str(ranks)] if ranks > 1 else []
+    solver = ["-fc_type", "apgd"] if ranks > 1 else []  # nsgs refuses several ranks
+    cmd = mpi + [os.path.join(BIN, "delassus"), "-options_file_yaml", os.path.join(SRC, "cases", "verification", case_file),
+           "-output_dir", out, "-run_progress_seconds", "0", *solver, *opts]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         harness.fail("delassus failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr + p.stdout))
@@ -222,4 +228,7 @@ for _name, _case in CASES.items():
     setattr(Verification, "test_" + _name.replace("-", "_"), lambda self, case=_case: case())
 
 if __name__ == "__main__":
-    harness.main()
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--ranks", type=int, default=1, help="run delassus under mpiexec -n RANKS")
+    parser.add_argument("--mpiexec", default="mpiexec")
+    harness.main(parser)

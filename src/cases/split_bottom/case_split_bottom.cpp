@@ -40,6 +40,7 @@ const char *StageName(int s) {
 
 class CaseSplitBottom : public Case {
 public:
+  bool runsDecomposed() const override { return true; }
   PetscErrorCode setFromOptions() override { return SBParamsFromOptions(&p_); }
 
   PetscErrorCode build(World *w) override {
@@ -105,8 +106,9 @@ public:
     if (stage_ >= preshear) lambda_ = 2 * p_.v_shear * (w.t - t_shear_) / p_.r_max;
     rec->lambda = lambda_;
     double v2 = 0;
-    for (PetscInt b = 0; b < w.s.size(); b++)
+    for (PetscInt b = 0; b < grains(w); b++)
       if (w.s.kind[b] == BodyKind::mobile) v2 += w.s.v.col(b).squaredNorm() / w.s.invm(b);
+    if (dec_) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &v2, 1, MPI_DOUBLE, MPI_SUM, dec_->comm()));
     const double v_rms = std::sqrt(v2 / mass_);
     PetscCall(recordContacts(w, out));
     const double h = w.piston.z;
@@ -135,7 +137,7 @@ public:
                    p_.rest_piston_velocity, p_.rest_force_tol, p_.rest_grain_velocity);
       }
     } else if (stage_ == measure) {
-      fields_.addStep(w);
+      fields_.addStep(w, grains(w));
       hsum_ += h * w.par.dt;
       const double end = p_.preshear_lambda + (window_ + 1) * p_.window_lambda;
       if (lambda_ >= end - 1e-9) PetscCall(closeWindow(out));
@@ -145,7 +147,7 @@ public:
 
   PetscErrorCode finish(const World &w, Output *out) override {
     PetscFunctionBeginUser;
-    if (!fields_.hasGrid()) PetscFunctionReturn(PETSC_SUCCESS);
+    if (!fields_.hasGrid() || !writes()) PetscFunctionReturn(PETSC_SUCCESS);
     hid_t g;
     PetscCall(H5RequireGroup(out->file(), "fields", &g));
     PetscCall(fields_.writeGrid(g));
@@ -193,7 +195,14 @@ public:
     PetscCall(fields_.load(&in));
     PetscCheck(in.left() == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
                "checkpoint: split_bottom state has %zu trailing bytes", in.left());
+    if (!writes()) fields_.reset(); // rank 0 restored the sums (collectState)
     applyStage(w);
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
+  PetscErrorCode collectState() override {
+    PetscFunctionBeginUser;
+    if (dec_ && fields_.hasGrid()) PetscCall(fields_.collect(dec_->comm()));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
@@ -216,6 +225,11 @@ public:
   PetscReal solverAtol() const override { return stage_ <= settle ? p_.prepare_fc_atol : 0; }
 
 private:
+  // Local sphere b's role; decomposed, the grains are the rank's own spheres.
+  bool split() const { return dec_ && dec_->distributed(); }
+  SBRole role(PetscInt b) const { return roles_[split() ? dec_->globalId(b) : b]; }
+  PetscInt grains(const World &w) const { return split() ? dec_->owned() : w.s.size(); }
+
   // What follows from the stage and the options: gravity, the piston's load, wall motion.
   void applyStage(World *w) const {
     // Preparation and shear may use different steps (-sb_prepare_dt, -world_dt).
@@ -229,7 +243,7 @@ private:
     w->piston.force = F - (gravity ? w->piston.mass * p_.g : 0.0);
     const double v = stage_ >= preshear ? p_.v_shear : 0.0;
     for (PetscInt b = 0; b < w->s.size(); b++) {
-      const SBRole r = roles_[b];
+      const SBRole r = role(b);
       if (r == SBRole::mobile) continue;
       const double sign = r == SBRole::bottom_left || r == SBRole::wall_left ? -1 : 1;
       w->s.v_drive.col(b) = Vec3(0, sign * v, 0);
@@ -270,14 +284,17 @@ private:
   PetscErrorCode closeWindow(Output *out) {
     hid_t g, wg;
     PetscFunctionBeginUser;
-    PetscCall(H5RequireGroup(out->file(), "fields", &g));
-    PetscCall(fields_.writeGrid(g));
-    PetscCall(fields_.writeWindow(g, (int)window_, window_begin_, lambda_));
+    if (dec_) PetscCall(fields_.reduce(dec_->comm()));
     const double H = hsum_ / fields_.time();
-    PetscCall(H5RequireGroup(g, ("window_" + std::to_string(window_)).c_str(), &wg));
-    PetscCall(H5WriteAttrDouble(wg, "H", H));
-    H5Gclose(wg);
-    H5Gclose(g);
+    if (writes()) {
+      PetscCall(H5RequireGroup(out->file(), "fields", &g));
+      PetscCall(fields_.writeGrid(g));
+      PetscCall(fields_.writeWindow(g, (int)window_, window_begin_, lambda_));
+      PetscCall(H5RequireGroup(g, ("window_" + std::to_string(window_)).c_str(), &wg));
+      PetscCall(H5WriteAttrDouble(wg, "H", H));
+      H5Gclose(wg);
+      H5Gclose(g);
+    }
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "split_bottom: window %" PetscInt_FMT " lambda %.3f..%.3f, H %.4g m (%.3f R_max)\n",
                           window_, window_begin_, lambda_, H, H / p_.r_max));
     hsum_all_ += hsum_;
@@ -308,7 +325,7 @@ private:
       const double fz = c.r_world(2, k) / dt; // force on the grain j, upward when pushed by the bottom
       bool is_bottom = false, is_side = false;
       if (i < n) {
-        const SBRole r = roles_[i];
+        const SBRole r = role(i);
         is_bottom = r == SBRole::bottom_left || r == SBRole::bottom_right;
         is_side = r == SBRole::wall_left || r == SBRole::wall_right;
         ends += r == SBRole::mobile ? 2 : 1;
@@ -321,6 +338,11 @@ private:
       }
       if (is_bottom) bottom += fz;
       if (is_side) side += fz, side_n += std::fabs(c.r_world(0, k)) / dt;
+    }
+    if (dec_) { // sums over the ranks' own contacts
+      double sums[4] = {bottom, side, side_n, ends};
+      PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, sums, 4, MPI_DOUBLE, MPI_SUM, dec_->comm()));
+      bottom = sums[0], side = sums[1], side_n = sums[2], ends = sums[3];
     }
     out->recordExtra("bottom_force", bottom);
     out->recordExtra("side_force_z", side);

@@ -8,6 +8,25 @@
 
 namespace delassus {
 
+PetscErrorCode FieldAccumulator::reduce(MPI_Comm comm) {
+  PetscFunctionBeginUser;
+  for (std::vector<double> *a : {&M_, &P_, &K_, &S_})
+    PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, a->data(), (PetscMPIInt)a->size(), MPI_DOUBLE, MPI_SUM, comm));
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
+PetscErrorCode FieldAccumulator::collect(MPI_Comm comm) {
+  PetscMPIInt rank;
+  PetscFunctionBeginUser;
+  PetscCallMPI(MPI_Comm_rank(comm, &rank));
+  for (std::vector<double> *a : {&M_, &P_, &K_, &S_}) {
+    PetscCallMPI(MPI_Reduce(rank == 0 ? MPI_IN_PLACE : a->data(), a->data(), (PetscMPIInt)a->size(), MPI_DOUBLE,
+                            MPI_SUM, 0, comm));
+    if (rank != 0) std::fill(a->begin(), a->end(), 0.0);
+  }
+  PetscFunctionReturn(PETSC_SUCCESS);
+}
+
 void FieldAccumulator::setGrid(const FieldGrid &g) {
   g_ = g;
   reset();
@@ -51,13 +70,13 @@ template <class F> void FieldAccumulator::splitSegment(double ax, double az, dou
   }
 }
 
-void FieldAccumulator::addStep(const World &w) {
+void FieldAccumulator::addStep(const World &w, PetscInt grains) {
   const Spheres &s = w.s;
   const PetscInt n = s.size();
   const double dt = w.par.dt;
   T_ += dt;
   steps_++;
-  for (PetscInt b = 0; b < n; b++) {
+  for (PetscInt b = 0; b < (grains < 0 ? n : grains); b++) {
     if (s.kind[b] != BodyKind::mobile) continue;
     const double x = s.x(0, b), z = s.x(2, b);
     const double fx = std::floor((x - g_.x0) / g_.dx), fz = std::floor((z - g_.z0) / g_.dz);

@@ -45,8 +45,13 @@ public:
   void reset(); // zero the sums (a new window)
   double time() const { return T_; }
   PetscInt steps() const { return steps_; }
-  // One step's contribution: w after the update, its contacts with this step's impulses.
-  void addStep(const World &w);
+  // One step's contribution: w after the update, its contacts with this step's impulses; the
+  // grains are w's first `grains` spheres (-1: all; a decomposed world's own ones).
+  void addStep(const World &w, PetscInt grains = -1);
+  // Decomposed: the sums of all ranks, on every rank (reduce) or on rank 0 alone, zeroed on
+  // the others (collect). The time and step count are the same on every rank already.
+  PetscErrorCode reduce(MPI_Comm comm);
+  PetscErrorCode collect(MPI_Comm comm);
   // The averages of the steps added since reset() (needs at least one step).
   void result(FieldWindow *r) const;
   // Writes /fields/x, /fields/z (cell centres) under fields when absent.
