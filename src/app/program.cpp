@@ -104,7 +104,10 @@ int RunProgram(int argc, char **argv, const char *help, PetscErrorCode (*body)()
     if (!std::strcmp(argv[k], "-options_file_yaml")) {
       CaseFileInfo info;
       if (const std::string e = CaseFileCheck(argv[k + 1], &info); !e.empty()) {
-        if (FirstRank()) std::fprintf(stderr, "%s: error: %s\n", prog, e.c_str());
+        // mpiexec aborts the job at the first nonzero exit, which can drop rank 0's message
+        // still in flight: rank 0 alone speaks and carries the exit status.
+        if (!FirstRank()) return 0;
+        std::fprintf(stderr, "%s: error: %s\n", prog, e.c_str());
         return 1;
       }
     }
