@@ -326,6 +326,11 @@ class Errors(unittest.TestCase):
         r = results(self.path("out_sel"))["runs"][0]
         self.assertEqual(r["windows_used"], ["window_1", "window_3"])
         self.assertEqual(r["lambda_range"], [120.0, 180.0])
+        analyze(p, "--windows", "0,2-3", "-o", self.path("out_rng"), "--figures", "none")
+        self.assertEqual(results(self.path("out_rng"))["runs"][0]["windows_used"],
+                         ["window_0", "window_2", "window_3"])
+        self.fails("no window_4", p, "--windows", "2-4")
+        self.fails("range a-b", p, "--windows", "3-1")
         analyze(p, "--windows", "last", "-o", self.path("out_last"), "--figures", "none")
         self.assertEqual(results(self.path("out_last"))["runs"][0]["windows_used"], ["window_3"])
 

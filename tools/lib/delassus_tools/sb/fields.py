@@ -101,7 +101,7 @@ def _decode(s):
 
 
 def select_windows(names, spec):
-    """names: window names sorted by k; spec 'all' | 'last' | 'k,k,...' -> selected names."""
+    """names: window names sorted by k; spec 'all' | 'last' | 'k,a-b,...' -> selected names."""
     if spec in (None, "", "all"):
         return list(names)
     if spec == "last":
@@ -110,12 +110,14 @@ def select_windows(names, spec):
     out = []
     for tok in spec.split(","):
         tok = tok.strip()
-        if not tok.isdigit():
-            raise SBInputError(f"--windows: '{tok}' is not all, last or a window number")
-        if int(tok) not in by_k:
-            raise SBInputError(f"--windows: no window_{tok}; the file has "
-                               f"{', '.join(str(k) for k in sorted(by_k))}")
-        out.append(by_k[int(tok)])
+        m = re.fullmatch(r"(\d+)(?:-(\d+))?", tok)
+        if not m or (m.group(2) and int(m.group(2)) < int(m.group(1))):
+            raise SBInputError(f"--windows: '{tok}' is not all, last, a window number or a range a-b")
+        for k in range(int(m.group(1)), int(m.group(2) or m.group(1)) + 1):
+            if k not in by_k:
+                raise SBInputError(f"--windows: no window_{k}; the file has "
+                                   f"{', '.join(str(j) for j in sorted(by_k))}")
+            out.append(by_k[k])
     return out
 
 
