@@ -35,8 +35,10 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
               pressure=None, density=2400.0, phi=0.6, alpha_deg=5.0, ratio_vu=0.9,
               ratio_yu=1.0, tau=-0.35, stress_noise=0.002, ortho_amp=0.005, seed=1,
               width_power=None, complete=1, with_fields=True, with_windows=True,
-              sigma_sign=1.0, window_H=True, H_attr=None):
-    """Writes the file and returns the truth (a dict) the analysis should recover."""
+              sigma_sign=1.0, window_H=True, H_attr=None, window_W_top=None):
+    """Writes the file and returns the truth (a dict) the analysis should recover.
+    window_W_top: optional function of a window's mid lambda giving that window's W_top (a
+    transient); the stresses keep the frame of W_top."""
     rng = np.random.default_rng(seed)
     H_attr = H if H_attr is None else H_attr     # /fields H; the windows' H override it
     pressure = (25.0 if gravity else 500.0) if pressure is None else pressure
@@ -106,7 +108,11 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
             if window_H:
                 g.attrs["H"] = H * R
             v = np.zeros(X.shape + (3,))
-            v[..., 1] = vy + noise * rng.standard_normal(X.shape)
+            vy_k = vy
+            if window_W_top is not None:
+                Wk = np.maximum(width_profile(Z, H, window_W_top(lambda0 + (k + 0.5) * dlambda), width_power), 1e-3)
+                vy_k = erf((X - xc) / (math.sqrt(2.0) * Wk))
+            v[..., 1] = vy_k + noise * rng.standard_normal(X.shape)
             v[..., 0] = amps[k] * f * np.cos(phi_ang)
             v[..., 2] = amps[k] * f * np.sin(phi_ang)
             v[iz0, ix0, 0], v[iz0, ix0, 2] = amps[k], 0.0

@@ -2,7 +2,7 @@
 """tools/sb-analyze on synthetic split-bottom files with known fields (sb_synthetic.py): the
 recovered numbers against the true ones, and the error cases.
 
-  /usr/bin/python3 tests/analysis/test_sb_analyze.py [Recovery|Series|Errors]
+  /usr/bin/python3 tests/analysis/test_sb_analyze.py [Recovery|Series|Transient|Errors]
 """
 import json
 import math
@@ -247,6 +247,18 @@ class Series(unittest.TestCase):
         self.assertEqual(f["no_gravity"]["n"], 4)
         self.assertAlmostEqual(f["gravity"]["slope"], 2 / 3, delta=0.02)
 
+    def test_bootstrap_and_alternative_slopes(self):
+        f = self.res["series"]["fits"]["no_gravity"]
+        lo, hi = f["slope_bootstrap_range"]
+        self.assertLessEqual(lo, 2 / 3 + 0.01)
+        self.assertGreaterEqual(hi, 2 / 3 - 0.01)
+        self.assertLess(f["slope_bootstrap_err"], 0.02)
+        alt = f["fixed_slopes"]
+        self.assertLess(alt["2/3 (paper)"]["rms_log_residual"], 0.01)
+        # 1/2 over H = 12..36: the log residuals span (2/3 - 1/2) log 3 / 2 = 0.09
+        self.assertGreater(alt["1/2 (diffusive zone)"]["rms_log_residual"], 0.03)
+        self.assertEqual(len(f["log_residuals"]), 4)
+
     def test_gravity_ratio(self):
         gr = self.res["series"]["gravity_ratio"]
         self.assertEqual(sorted(p["H"] for p in gr["pairs"]), [18.0, 36.0])
@@ -268,6 +280,48 @@ class Series(unittest.TestCase):
         summary("Power-law width (z/H)^0.4:", [("quarter-circle rms", top["qc_rms"], want)])
         self.assertGreater(want, 0.05)
         self.assertLess(abs(top["qc_rms"] / want - 1), 0.1, (top["qc_rms"], want))
+
+
+class Transient(unittest.TestCase):
+    """Three runs windowed from the start of shear whose W_top relaxes as 6 + 2 exp(-lambda/7.7)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        d = cls.tmp.name
+        law = lambda lam: 6.0 + 2.0 * math.exp(-lam / 7.7)
+        files = [os.path.join(d, f"run{i}.h5") for i in range(3)]
+        for i, p in enumerate(files):
+            sb_synthetic.write_run(p, n_windows=16, dlambda=2.5, lambda0=0.0, window_W_top=law, seed=50 + i)
+        cls.out = os.path.join(d, "out")
+        analyze(*files, "-o", cls.out, "--figures", "none")
+        cls.t = results(cls.out)["transient"]["no_gravity"]
+        f = cls.t["fit"]
+        summary("Transient:", [("W_inf", f["W_inf"], 6.0), ("amplitude", f["amplitude"], 2.0),
+                               ("relaxation length", f["length"], 7.7)])
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_ensemble_of_windows(self):
+        self.assertEqual(len(self.t["runs"]), 3)
+        self.assertEqual(len(self.t["points"]), 16)
+        self.assertEqual([p["runs"] for p in self.t["points"]], [3] * 16)
+        self.assertAlmostEqual(self.t["points"][0]["lambda_mid"], 1.25)
+
+    def test_relaxation_fit(self):
+        f = self.t["fit"]
+        self.assertAlmostEqual(f["W_inf"], 6.0, delta=0.1)
+        self.assertAlmostEqual(f["amplitude"], 2.0, delta=0.15)
+        self.assertLess(abs(f["length"] / 7.7 - 1), 0.08, f)
+
+    def test_no_transient_without_early_windows(self):
+        p = os.path.join(self.tmp.name, "late.h5")
+        sb_synthetic.write_run(p, n_windows=6, seed=60)      # windows from lambda 100
+        out = os.path.join(self.tmp.name, "out_late")
+        analyze(p, "-o", out, "--figures", "none")
+        self.assertIsNone(results(out)["transient"])
 
 
 class Errors(unittest.TestCase):

@@ -138,3 +138,36 @@ def analyze_series(results, h_match):
         out["fits"][name] = f
     out["gravity_ratio"] = fit.gravity_ratio(pts, h_match)
     return clean(out)
+
+
+TRANSIENT_MIN_WINDOWS = 5
+PAPER_TRANSIENT_LENGTH = 7.7
+
+
+def analyze_transient(results):
+    """W_top against lambda from the start of shear (runs whose first window begins at lambda < 1
+    and that have >= TRANSIENT_MIN_WINDOWS windows), averaged over the runs of each gravity group
+    window by window (the paper's Fig. 10c: an ensemble of 20), fitted with the relaxation form.
+    None when no run qualifies."""
+    out = {}
+    for grav, name in ((False, "no_gravity"), (True, "gravity")):
+        grp = [r for r in results if r["parameters"]["gravity"] == grav and len(r["windows"]) >= TRANSIENT_MIN_WINDOWS
+               and r["windows"][0]["lambda_begin"] is not None and r["windows"][0]["lambda_begin"] < 1.0]
+        if not grp:
+            continue
+        n = min(len(r["windows"]) for r in grp)
+        pts = []
+        for k in range(n):
+            ws = [r["windows"][k] for r in grp if r["windows"][k]["W_top"] is not None]
+            if not ws:
+                continue
+            W = np.array([w["W_top"] for w in ws])
+            err = (float(np.std(W, ddof=1) / math.sqrt(len(W))) if len(W) > 1
+                   else float(ws[0]["W_top_err"] or math.nan))
+            pts.append(dict(lambda_mid=float(np.mean([0.5 * (w["lambda_begin"] + w["lambda_end"]) for w in ws])),
+                            W_top=float(W.mean()), W_top_err=err, runs=len(W)))
+        f = fit.relaxation([p["lambda_mid"] for p in pts], [p["W_top"] for p in pts],
+                           [p["W_top_err"] for p in pts])
+        out[name] = dict(runs=[r["label"] for r in grp], points=pts, fit=f,
+                         paper_length=PAPER_TRANSIENT_LENGTH)
+    return clean(out) if out else None

@@ -360,8 +360,16 @@ def stress_vs_gamma(maps, mask):
 MIN_H_SPAN = 1.25  # a slope from heights closer than this factor is noise over a tiny lever arm
 
 
+BOOTSTRAP_SAMPLES = 2000
+ALTERNATIVE_SLOPES = {"2/3 (paper)": 2.0 / 3.0, "1/2 (diffusive zone)": 0.5}
+
+
 def power_law(H, W):
-    """log W = log c + b log H by least squares; None unless max H / min H >= MIN_H_SPAN."""
+    """log W = log c + b log H by least squares; None unless max H / min H >= MIN_H_SPAN.
+    With 3 points or more also: a bootstrap of the slope over the runs (resampled with
+    replacement; the error bar is half the 16-84 % range, which the few heights of a series make
+    honest where the regression's standard error is not), the rms log residual of the free fit
+    and of fits with the slope fixed at the alternatives (does a power law fit, and which)."""
     lh, lw = np.log(np.asarray(H, float)), np.log(np.asarray(W, float))
     if len(lh) < 2 or np.ptp(lh) < math.log(MIN_H_SPAN):
         return None
@@ -370,8 +378,54 @@ def power_law(H, W):
         return dict(slope=b, slope_err=math.nan, prefactor=float(math.exp(lw[0] - b * lh[0])),
                     n=2)
     f = linfit(lh, lw)
+    rng = np.random.default_rng(12345)     # a fixed seed: results.json is reproducible
+    boot = []
+    for _ in range(BOOTSTRAP_SAMPLES):
+        i = rng.integers(0, len(lh), len(lh))
+        if np.ptp(lh[i]) >= math.log(MIN_H_SPAN):
+            boot.append(linfit(lh[i], lw[i])["slope"])
+    lo, hi = np.percentile(boot, [16, 84]) if boot else (math.nan, math.nan)
+    alts = {}
+    for name, b in ALTERNATIVE_SLOPES.items():
+        lc = float(np.mean(lw - b * lh))
+        alts[name] = dict(slope=b, prefactor=math.exp(lc),
+                          rms_log_residual=float(np.sqrt(np.mean((lw - lc - b * lh) ** 2))))
     return dict(slope=f["slope"], slope_err=f["slope_err"], prefactor=math.exp(f["intercept"]),
-                n=f["n"])
+                n=f["n"], slope_bootstrap_err=float(0.5 * (hi - lo)),
+                slope_bootstrap_range=[float(lo), float(hi)],
+                rms_log_residual=f["rms_residual"],
+                log_residuals=[float(r) for r in lw - f["intercept"] - f["slope"] * lh],
+                fixed_slopes=alts)
+
+
+def relaxation(lam, W, W_err=None):
+    """W(lambda) = W_inf + A exp(-lambda / ell) by weighted least squares: the transient of the
+    shear zone (the paper, Sec. III E and Fig. 10c: ell from the critical zone's growth, lambda ~
+    7.7). None with fewer than 5 points or when the fit does not converge."""
+    lam, W = np.asarray(lam, float), np.asarray(W, float)
+    ok = np.isfinite(lam) & np.isfinite(W)
+    sig = None
+    if W_err is not None:
+        sig = np.asarray(W_err, float)
+        ok &= np.isfinite(sig) & (sig > 0)
+    if ok.sum() < 5:
+        return None
+    lam, W = lam[ok], W[ok]
+    sig = sig[ok] if sig is not None else None
+    model = lambda x, w_inf, a, ell: w_inf + a * np.exp(-x / ell)
+    tail = W[lam >= np.median(lam)]
+    p0 = (float(np.mean(tail)), float(W[0] - np.mean(tail)), float(max(np.ptp(lam) / 5, 1e-3)))
+    try:
+        # relative weights, errors scaled by the residuals: few runs make the error bars themselves noisy
+        p, cov = curve_fit(model, lam, W, p0=p0, sigma=sig, absolute_sigma=False,
+                           bounds=([0.0, -np.inf, 1e-3], [np.inf, np.inf, 10 * np.ptp(lam)]), maxfev=20000)
+    except (RuntimeError, ValueError):
+        return None
+    e = np.sqrt(np.diag(cov)) if np.all(np.isfinite(cov)) else np.full(3, math.nan)
+    res = W - model(lam, *p)
+    return dict(W_inf=float(p[0]), W_inf_err=float(e[0]), amplitude=float(p[1]), amplitude_err=float(e[1]),
+                length=float(p[2]), length_err=float(e[2]), n=int(len(lam)),
+                rms_residual=float(np.sqrt(np.mean(res ** 2))))
 
 
 def gravity_ratio(series, h_match):

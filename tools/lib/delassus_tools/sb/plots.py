@@ -327,6 +327,25 @@ def fig_series_wtop(series, outdir):
     return os.path.basename(_save(fig, outdir, "series_wtop_H.png"))
 
 
+def fig_transient(transient, outdir):
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    for name, col in (("no_gravity", "C0"), ("gravity", "C1")):
+        t = transient.get(name)
+        if not t:
+            continue
+        lam = np.array([p["lambda_mid"] for p in t["points"]])
+        ax.errorbar(lam, [p["W_top"] for p in t["points"]], yerr=[p["W_top_err"] for p in t["points"]],
+                    fmt="o", ms=3, color=col, label=f"{name.replace('_', ' ')} ({len(t['runs'])} runs)")
+        f = t["fit"]
+        if f:
+            ll = np.linspace(0.0, lam.max(), 200)
+            ax.plot(ll, f["W_inf"] + f["amplitude"] * np.exp(-ll / f["length"]), "-", color=col, lw=1,
+                    label=rf"fit: $\ell$ = {f['length']:.1f} ± {f['length_err']:.1f}")
+    _decorate(ax, r"shear displacement $\lambda$", r"$W_\mathrm{top}$ [$R_\mathrm{max}$]",
+              "relaxation of the top width (cf. the paper's Fig. 10c)")
+    return os.path.basename(_save(fig, outdir, "transient_wtop.png"))
+
+
 def fig_series_collapse(items, outdir):
     """items: [(run, numbers, arrays)] -- W(z)/W_top against z/H for all runs."""
     groups = [g for g in (False, True) if any(it[0].gravity == g for it in items)]

@@ -193,6 +193,17 @@ def _series_section(series, figs):
                      _fmt(f["prefactor"]) if f else "n/a", f["n"] if f else 0])
     L += ["Power law W_top = c H^b (least squares in log-log; paper: b ≈ 2/3):", "",
           _table(["group", "slope b", "prefactor c", "number of runs"], rows), ""]
+    alt = []
+    for name, f in series["fits"].items():
+        if f and "slope_bootstrap_err" in f:
+            alt.append([name.replace("_", " "), _pm(f["slope"], f["slope_bootstrap_err"]),
+                        _fmt(f["rms_log_residual"])]
+                       + [_fmt(a["rms_log_residual"]) for a in f["fixed_slopes"].values()])
+            names = list(f["fixed_slopes"])
+    if alt:
+        L += ["Slope with its bootstrap error (runs resampled; half the 16-84 % range) and the rms "
+              "log residual of the free fit and of fits with the slope fixed:", "",
+              _table(["group", "slope b (bootstrap)", "rms, free b"] + [f"rms, b = {n}" for n in names], alt), ""]
     gr = series["gravity_ratio"]
     if gr["pairs"]:
         L += ["W_top without / with gravity for runs of equal H (paper: 1.2 ± 0.1):", "",
@@ -210,11 +221,28 @@ def _series_section(series, figs):
     return "\n".join(L)
 
 
-def write(outdir, runs, series, figs, analysis_options, argv):
-    """runs: [numbers]; figs: {'runs': {label: {...}}, 'series': {...}}"""
+def _transient_section(transient, figs):
+    L = ["## Transient: W_top against lambda from the start of shear", "",
+         "Fit W_top(lambda) = W_inf + A exp(-lambda / ell), windows averaged over the runs "
+         "(paper: ell ~ 7.7 from the critical zone's growth, Fig. 10c):", ""]
+    rows = []
+    for name, t in transient.items():
+        f = t["fit"]
+        rows.append([name.replace("_", " "), len(t["runs"]), len(t["points"]),
+                     _pm(f["W_inf"], f["W_inf_err"]) if f else "no fit",
+                     _pm(f["amplitude"], f["amplitude_err"]) if f else "",
+                     _pm(f["length"], f["length_err"]) if f else "", _fmt(f["rms_residual"]) if f else ""])
+    L += [_table(["group", "runs", "windows", "W_inf [R_max]", "A [R_max]", "ell", "rms residual"], rows), ""]
+    if figs:
+        L += [f"![{k}](figures/{v})" for k, v in figs.items()] + [""]
+    return "\n".join(L)
+
+
+def write(outdir, runs, series, figs, analysis_options, argv, transient=None):
+    """runs: [numbers]; figs: {'runs': {label: {...}}, 'series': {...}, 'transient': {...}}"""
     os.makedirs(outdir, exist_ok=True)
     data = dict(units=UNITS, definitions=DEFINITIONS, analysis_options=analysis_options,
-                command=argv, runs=runs, series=series, figures=figs)
+                command=argv, runs=runs, series=series, transient=transient, figures=figs)
     with open(os.path.join(outdir, "results.json"), "w") as f:
         json.dump(data, f, indent=1, allow_nan=False)
     L = ["# Split-bottom shear-zone analysis", "", UNITS, "",
@@ -226,5 +254,7 @@ def write(outdir, runs, series, figs, analysis_options, argv):
         L += [_run_section(r, figs.get("runs", {}).get(r["label"])), ""]
     if series is not None:
         L += [_series_section(series, figs.get("series")), ""]
+    if transient is not None:
+        L += [_transient_section(transient, figs.get("transient")), ""]
     with open(os.path.join(outdir, "report.md"), "w") as f:
         f.write("\n".join(L))
