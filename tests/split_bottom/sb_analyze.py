@@ -3,8 +3,8 @@
 synthetic file. Its numbers against the run file read independently here: the cell's dimensions
 and load from /fields' attributes, every window used with its lambda range, the packing fraction
 of the coarse mass field against the simulator's own (/timeseries/packing_fraction, a geometric
-count), sigma_zz against the piston pressure, W_top within the cell, and the commit and
-solver of the runs that made it in the report."""
+count) and its total against the grains', sigma_zz against the piston pressure, W_top within the
+cell, and the commit and solver of the runs that made it in the report."""
 import json
 import math
 import os
@@ -45,8 +45,22 @@ class AnalyzeShearedCell(harness.TestCase):
         check(par["pressure_Pa"] == a["pressure"] and par["v_shear_m_per_s"] == a["v_shear"], "pressure and v_shear")
         check(r["windows_used"] == windows and r["lambda_range"] == [w[0]["lambda_begin"], w[-1]["lambda_end"]],
               f"windows {r['windows_used']} over lambda {r['lambda_range']}")
-        pf = r["sigma_zz"]["packing_fraction_mass_field"]
-        check(abs(pf / phi - 1) < 0.03, f"packing fraction of the mass field {pf:.4f} vs the simulator's {phi:.4f} (3%)")
+        # The mass field against the grains, counted here from the last snapshot: conserved
+        # (every centre on the grid), exact to round-off; the bulk rows' packing fraction
+        # against the simulator's within 3 counting errors (~190 grains: the tiny cell's rows
+        # differ by their layering, 0.33-0.75, so a few central cells say nothing).
+        with h5py.File(run, "r") as f:
+            snap = max(f["snapshots"].values(), key=lambda g: g.attrs["t"])
+            mobile = snap["kind"][...] == 0
+            grains = float(np.sum(a["density"] * 4 / 3 * np.pi * snap["radius"][...][mobile] ** 3))
+        mf = r["mass_field"]
+        check(abs(mf["field_kg"] / grains - 1) < 1e-9,
+              f"mass field summed {mf['field_kg']:.10g} kg = the {mobile.sum()} grains' {grains:.10g} kg")
+        check(abs(mf["ratio"] - 1) < 1e-9 and mf["n_grains"] == mobile.sum(), f"results.json: ratio {mf['ratio']:.12f}")
+        b = mf["bulk"]
+        check(b["n_grains"] > 100 and abs(b["packing_fraction"] - phi) < 3 * b["count_err"],
+              f"packing fraction of the mass field in rows {b['z_range']} R_max {b['packing_fraction']:.4f} "
+              f"vs the simulator's {phi:.4f} within 3 x {b['count_err']:.4f} ({b['n_grains']:.0f} grains)")
         s = r["sigma_zz"]["mean"]
         check(abs(s / a["pressure"] - 1) < 0.1, f"sigma_zz in the central columns {s:.1f} Pa vs the piston's {a['pressure']} Pa (10%)")
         wt = r["top"]["W_top"]

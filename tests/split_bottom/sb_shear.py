@@ -17,14 +17,14 @@ import numpy as np
 
 import harness
 from harness import check
-from sbtest import PLAIN_NSGS, PREP, TINY, WORK, run, timeseries
+from sbtest import PREP, TINY, WORK, run, timeseries
 
 
 class Shear(harness.TestCase):
     def test_shear(self):
         d = os.path.join(WORK, "shear")
         run(d, ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-output_dir", "out",
-                "-output_snapshot_every", "60"] + PLAIN_NSGS)
+                "-output_snapshot_every", "60"])
         path = f"{d}/out/run.h5"
         ts = timeseries(path)
         lx, ly, p, v = 0.016, 0.006, 500.0, 0.007
@@ -65,7 +65,9 @@ class Shear(harness.TestCase):
             check(ra > 3 * rs, f"v_y(x) antisymmetric about lx/2: r.m.s. antisymmetric part {ra:.3f}, symmetric {rs:.3f}")
             check(prof[0] < -0.5 and prof[-1] > 0.5, f"grains at the walls follow them: v_y {prof[0]:.2f} / {prof[-1]:.2f}")
             s, V, H = w["sigma"][...], w.attrs["cell_volume"], w.attrs["H"]
-            Fs = s[..., 2, 2].sum() * V / H  # volume mean of sigma_zz times lx ly
+            # volume mean of sigma_zz over 0 < z < H times lx ly (the rows below z = 0 hold
+            # the branches into the rough bottom)
+            Fs = s[fg["z"][...] > 0, :, 2, 2].sum() * V / H
             check(fb - 0.03 * F <= Fs <= F * 1.03 and abs(Fs - 0.5 * (F + fb)) < 0.05 * F,
                   f"volume mean of sigma_zz x lx ly {Fs:.5g} N between the bottom's {fb:.5g} N and the piston's {F:.5g} N "
                   f"(mean of both {0.5 * (F + fb):.5g} N)")

@@ -13,16 +13,9 @@ DELASSUS = os.path.join(BIN, "delassus")
 TINY = os.path.abspath(os.path.join(SRC, "tests", "split_bottom", "tiny.yaml"))
 WORK = os.path.join(BIN, "tests", "split_bottom")
 PREP = os.path.join(WORK, "prep")  # the prepared tiny cell (test sb_prepare)
-# Plain nsgs (no Anderson mixing) for the prepared and the sheared cell, the realization these
-# tests were written on: split_bottom.analyze checks the mass-field packing fraction of the few
-# central cells (2 columns x 4..7 rows of a 190-grain cell) within 3% of the simulator's, which
-# holds for it. With nsgs's default mixing (42 instead of 393 of ~1200 shear steps at the sweep
-# cap, same tolerance) the trajectory differs and that check reads 0.747 (4 rows) against the
-# simulator's 0.6005: sampling noise of 8 cells, not physics.
-PLAIN_NSGS = ["-fc_nsgs_anderson_m", "0"]
 # Options of the preparation run; other tests restart from its checkpoint.
 PREP_OPTS = ["-options_file_yaml", TINY, "-sb_stop_after", "prepared", "-checkpoint_dir", "ckpt",
-             "-checkpoint_every", "200", "-output_dir", "out"] + PLAIN_NSGS
+             "-checkpoint_every", "200", "-output_dir", "out"]
 
 
 def run(cwd, opts, expect_rc=0):

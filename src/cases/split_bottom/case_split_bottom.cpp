@@ -156,6 +156,7 @@ public:
              {"lx", p_.lx}, {"ly", p_.ly}, {"r_max", p_.r_max}, {"r_min", p_.r_min}, {"v_shear", p_.v_shear},
              {"gravity", p_.gravity ? 1.0 : 0.0}, {"g", p_.g}, {"pressure", p_.pressure}, {"H", H},
              {"density", p_.density}, {"mu", w.mu_spheres}, {"dt", w.par.dt}, {"n_grains", (double)nmobile_},
+             {"grain_mass", mass_},
              {"preshear_lambda", p_.preshear_lambda}, {"window_lambda", p_.window_lambda},
              {"packing_fraction", H > 0 ? volume_ / (p_.area() * H) : 0.0}})
       PetscCall(H5WriteAttrDouble(g, name, v));
@@ -266,7 +267,12 @@ private:
         g.nx = std::max(1, (int)std::lround(p_.lx / p_.field_dx));
         g.dx = p_.lx / g.nx;
         g.dz = p_.field_dz;
-        g.nz = std::max(1, (int)std::ceil((w->piston.z + 2 * p_.r_max) / g.dz));
+        // Grains nest into the rough bottom below z = 0 (the tiny cell lost 1.7% of its mass
+        // there): whole rows down to the back-stop plane keep every centre on the grid and the
+        // rows above z = 0 where they were.
+        const int below = (int)std::ceil(p_.surface() / g.dz);
+        g.z0 = -below * g.dz;
+        g.nz = below + std::max(1, (int)std::ceil((w->piston.z + 2 * p_.r_max) / g.dz));
         g.ly = p_.ly;
         fields_.setGrid(g);
       }

@@ -81,6 +81,8 @@ def analyze_run(run, opts):
     fall = fit.orthogonal_fall(run.windows, opts, run.x, run.z, merge_windows)
     szz = fit.sigma_zz_profile(run.x, run.z, merged, run.lx, run.H, opts, run.r_max, run.g,
                                   run.gravity, run.density, run.pressure, run.ly)
+    mass = fit.mass_balance(run.x, run.z, merged, run.H, run.density, run.ly, run.r_max,
+                            run.extra.get("grain_mass"), run.extra.get("n_grains"))
     maps, sel = fit.stress_axes(run.x, run.z, merged, opts, prof["fill"])
     stress = fit.stress_summary(maps, sel, merged.mass, opts.gamma_min)
     cm = fit.cell_mask(merged.mass, opts.mass_frac) & (prof["fill"][:, None] >= opts.sigma_row_fill)
@@ -114,6 +116,7 @@ def analyze_run(run, opts):
                        top_layer_rms=(prof["dev_rms"][top["index_top"]] if top else None)),
         orthogonal=dict(merged=orth, fall=fall),
         sigma_zz={k: v for k, v in szz.items() if k not in ("z", "sigma_zz", "used")},
+        mass_field=mass,
         stress=stress,
         heights=heights,
         windows=windows,

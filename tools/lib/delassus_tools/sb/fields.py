@@ -13,7 +13,8 @@ CONTRACT (DESIGN.md section 5, extended -- never renamed).  One HDF5 file per ru
                     gravity     0 | 1
                     pressure    piston pressure F_pist/(lx ly) [Pa]
                     H           filling height [m] (mean piston height over the measurement)
-                  optional attributes: density (grain density, kg/m^3), g (m/s^2, default 9.81)
+                  optional attributes: density (grain density, kg/m^3), g (m/s^2, default 9.81),
+                    grain_mass (the mobile grains' total mass, kg), n_grains
   /fields/x (nx), /fields/z (nz)  cell centres [m]
   /fields/window_<k>/   k = 0, 1, ...: one measurement window; attributes lambda_begin, lambda_end,
                          optional H (mean piston height over the window [m]; then the analysis of

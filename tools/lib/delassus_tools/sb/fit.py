@@ -279,6 +279,33 @@ def sigma_zz_profile(x, z, win, lx, H, opts, r_max, g, gravity, density, pressur
     return out
 
 
+# ----------------------------------------------------------------------------- mass field
+
+def mass_balance(x, z, win, H, density, ly, r_max, grain_mass, n_grains):
+    """Two checks of the mass field (window mean; lengths in R_max, masses in kg).
+    Conservation: every grain centre lies on the grid, so the field summed over all cells is
+    the grains' total mass, exact to round-off (`ratio` = 1).
+    Bulk packing fraction: the rows inside the packing (0 <= z, top <= H - 1 R_max: below the
+    layer against the piston), all columns, over their volume. Binning grain centres into a
+    slab counts whole grains, so its relative sampling error is at most ~1/sqrt(n) (Poisson; a
+    packing fluctuates less), n the grains in the slab: `count_err` (absolute, on phi)."""
+    out = dict(field_kg=float(np.sum(win.mass)), grains_kg=grain_mass, n_grains=n_grains)
+    if grain_mass and grain_mass > 0:
+        out["ratio"] = out["field_kg"] / grain_mass
+    dx, dz = float(np.median(np.diff(x))), float(np.median(np.diff(z)))
+    rows = (z - 0.5 * dz >= -1e-9 * dz) & (z + 0.5 * dz <= H - 1.0)
+    if not rows.any() or not np.isfinite(density) or not grain_mass or not n_grains:
+        return out
+    m = float(np.sum(win.mass[rows]))
+    vol = np.count_nonzero(rows) * len(x) * dx * dz * ly * r_max ** 3
+    n = m / (grain_mass / n_grains)
+    phi = m / (density * vol)
+    out["bulk"] = dict(z_range=[float(z[rows][0] - 0.5 * dz), float(z[rows][-1] + 0.5 * dz)],
+                       packing_fraction=phi, n_grains=n,
+                       count_err=phi / math.sqrt(n) if n > 0 else math.nan)
+    return out
+
+
 # ----------------------------------------------------------------------------- stress axes
 
 def wrap_axis_angle(a):

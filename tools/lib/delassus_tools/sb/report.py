@@ -136,6 +136,13 @@ def _run_section(num, figs):
         for k in ("packing_fraction_from_slope", "packing_fraction_mass_field"):
             if k in sz:
                 rows += [[k.replace("_", " "), _fmt(sz[k]), ""]]
+    mf = num.get("mass_field") or {}
+    if mf.get("ratio") is not None:
+        rows += [["mass field summed / grains' mass", _fmt(mf["ratio"], 10), "1: every grain centre on the grid"]]
+    if mf.get("bulk"):
+        b = mf["bulk"]
+        rows += [[f"φ of the mass field, rows z = {_fmt(b['z_range'][0], 3)}–{_fmt(b['z_range'][1], 3)}",
+                  _pm(b["packing_fraction"], b["count_err"]), f"{_fmt(b['n_grains'], 4)} grains; ± counting"]]
     if st.get("n_cells"):
         def q(k):
             v = st[k]
