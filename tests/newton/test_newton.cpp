@@ -186,23 +186,25 @@ TEST(Fallback, HandsTheIterateOn) {
   int size;
   MPI_Comm_size(PETSC_COMM_WORLD, &size);
   if (size > 1) GTEST_SKIP() << "nsgs stages run on one rank";
-  // Plain nsgs capped at 3 sweeps, then plain nsgs again from its iterate, is exactly one plain
-  // nsgs run (with Anderson mixing each stage would start a new history).
+  // nsgs capped at 3 sweeps, then nsgs again from its iterate, is exactly nsgs (3 sweeps) from
+  // r = 0 followed by a second nsgs solve from its result: with the default Anderson mixing each
+  // stage, like each solve, starts a new history, so only the handed-on iterate links them.
   const DenseProblem d = SpherePyramid(3, 0.3, 1e-3, 5);
-  Outcome plain, chain;
-  ASSERT_EQ(Solve(PETSC_COMM_SELF, d, "nsgs", {{"rtol", "1e-10"}, {"nsgs_anderson_m", "0"}}, &plain), 0);
+  Outcome first, second, fresh, chain;
+  ASSERT_EQ(Solve(PETSC_COMM_SELF, d, "nsgs", {{"rtol", "1e-10"}, {"max_it", "3"}}, &first), 0);
+  ASSERT_EQ(SolveDenseFrom(PETSC_COMM_SELF, d, "nsgs", "nt_", {{"on_failure", "continue"}, {"rtol", "1e-10"}},
+                           &first.r, &second), 0);
+  ASSERT_EQ(Solve(PETSC_COMM_SELF, d, "nsgs", {{"rtol", "1e-10"}}, &fresh), 0);
   ASSERT_EQ(Solve(PETSC_COMM_SELF, d, "fallback",
-                  {{"rtol", "1e-10"},
-                   {"fallback_types", "nsgs,nsgs"},
-                   {"fallback_0_max_it", "3"},
-                   {"fallback_0_nsgs_anderson_m", "0"},
-                   {"fallback_1_nsgs_anderson_m", "0"}},
-                  &chain), 0);
-  ASSERT_TRUE(FCReasonConverged(plain.res.reason));
-  EXPECT_GT(plain.res.iterations, 3);
+                  {{"rtol", "1e-10"}, {"fallback_types", "nsgs,nsgs"}, {"fallback_0_max_it", "3"}}, &chain), 0);
+  ASSERT_EQ(first.res.iterations, 3);
+  ASSERT_FALSE(FCReasonConverged(first.res.reason));
+  ASSERT_TRUE(FCReasonConverged(second.res.reason));
   EXPECT_TRUE(FCReasonConverged(chain.res.reason));
-  EXPECT_EQ(chain.res.iterations, plain.res.iterations);
-  EXPECT_LE((chain.r - plain.r).norm(), 1e-14 * plain.r.norm());
+  EXPECT_EQ(chain.res.iterations, 3 + second.res.iterations);
+  EXPECT_LE((chain.r - second.r).norm(), 1e-14 * second.r.norm());
+  // The restart is visible: one solve from r = 0 takes another path to another iterate.
+  EXPECT_GT((fresh.r - second.r).norm(), 0.0);
 }
 
 TEST(Fallback, StopsAtTheFirstConvergedStage) {

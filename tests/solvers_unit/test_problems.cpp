@@ -175,6 +175,12 @@ PetscErrorCode MakeFCProblem(MPI_Comm comm, const DenseProblem &d, const char *n
 
 PetscErrorCode SolveDense(MPI_Comm comm, const DenseProblem &d, const std::string &type,
                           const std::string &prefix, const OptionList &options, SolveResult *out) {
+  return SolveDenseFrom(comm, d, type, prefix, options, nullptr, out);
+}
+
+PetscErrorCode SolveDenseFrom(MPI_Comm comm, const DenseProblem &d, const std::string &type,
+                              const std::string &prefix, const OptionList &options, const VectorXd *r0,
+                              SolveResult *out) {
   delassus::FCProblem p;
   std::unique_ptr<delassus::FCSolver> s;
   Vec r, u;
@@ -186,6 +192,14 @@ PetscErrorCode SolveDense(MPI_Comm comm, const DenseProblem &d, const std::strin
   PetscCall(s->setFromOptions(prefix.c_str()));
   for (auto &kv : options) PetscCall(PetscOptionsClearValue(nullptr, ("-" + prefix + kv.first).c_str()));
   PetscCall(MatCreateVecs(p.W, &r, &u));
+  if (r0) {
+    PetscInt lo, hi;
+    PetscScalar *a;
+    PetscCall(VecGetOwnershipRange(r, &lo, &hi));
+    PetscCall(VecGetArray(r, &a));
+    for (PetscInt i = lo; i < hi; i++) a[i - lo] = (*r0)(i);
+    PetscCall(VecRestoreArray(r, &a));
+  }
   PetscCall(s->solve(p, r, u, &out->res));
   out->r = Gather(r);
   PetscCall(VecDestroy(&r));

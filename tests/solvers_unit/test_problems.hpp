@@ -71,6 +71,10 @@ struct SolveResult {
 // do not leak options into each other), solves d on comm from r = 0 and gathers r.
 PetscErrorCode SolveDense(MPI_Comm comm, const DenseProblem &d, const std::string &type,
                           const std::string &prefix, const OptionList &options, SolveResult *out);
+// The same from r = *r0 (r0 gathered, as Gather returns it; nullptr: from r = 0).
+PetscErrorCode SolveDenseFrom(MPI_Comm comm, const DenseProblem &d, const std::string &type,
+                              const std::string &prefix, const OptionList &options, const VectorXd *r0,
+                              SolveResult *out);
 
 // All of a distributed Vec on every rank.
 VectorXd Gather(Vec v);
