@@ -72,7 +72,7 @@ PetscErrorCode FCAnderson::mix(const FCProblem &p, Vec x, Vec g) {
              " differences singular)", count_);
   for (PetscInt i = 0; i < count_; i++) dots_[i] = -gamma[i];
   PetscCall(VecMAXPY(g, count_, dots_.data(), dG_));
-  PetscCall(FCProjectConeVec(p, g));
+  if (project_) PetscCall(FCProjectConeVec(p, g));
   last_mixed_ = true;
   mixes_++;
   PetscFunctionReturn(PETSC_SUCCESS);

@@ -33,6 +33,9 @@ public:
   // x: the point G was applied to; g = G(x), replaced by the next iterate (in K).
   PetscErrorCode mix(const FCProblem &p, Vec x, Vec g);
   void reset() { have_prev_ = false, count_ = head_ = 0; }
+  // Whether the mixed iterate is projected on K (default): off for a map on other variables
+  // (ADMM's Douglas-Rachford point, not an impulse).
+  void setProject(bool on) { project_ = on; }
   // The residual res of a convergence check after `it` sweeps; true when mixing stalled.
   bool stalled(PetscInt it, PetscReal res);
 
@@ -44,7 +47,7 @@ private:
 
   PetscInt m_ = 0, stall_sweeps_ = 0, count_ = 0, head_ = 0, mixes_ = 0, restarts_ = 0;
   PetscReal safeguard_ = 1, fn_prev_ = 0;
-  bool have_prev_ = false, last_mixed_ = false;
+  bool have_prev_ = false, last_mixed_ = false, project_ = true;
   Vec *dF_ = nullptr, *dG_ = nullptr;
   Vec f_ = nullptr, f_prev_ = nullptr, g_prev_ = nullptr;
   std::vector<PetscScalar> gram_, dots_; // m×m column-major, m

@@ -22,6 +22,17 @@
 //                           Capsules-i101 converged against 4e-7), and every change of rho is
 //                           a new factorization.
 //   -<p>admm_accelerate 0|1 acceleration with restart (default 1), -<p>admm_eta (0.999)
+//   -<p>admm_alpha a        over-relaxation x ← a x + (1 − a) ẑ (Eckstein-Bertsekas; default 1)
+//   -<p>admm_anderson_m m   Anderson mixing (fc_anderson.hpp, no projection) of the
+//                           Douglas-Rachford point t = x + ξ̂ (z = P_K(t), ξ = t − z), in place
+//                           of the acceleration (default 0: off), -<p>admm_anderson_safeguard.
+//                           Measured from r = 0 on the 6 890-contact shear step 1500 (Siconos
+//                           residual after 50/300 iterations): default 1.7e-3/5.9e-4, m = 5
+//                           1.9e-3/5.0e-4, m = 10 with safeguard 10 2.0e-3/4.8e-4; unaccelerated
+//                           1.3e-3 at 300, with a = 1.6 1.0e-3 (a = 1.6 with the acceleration:
+//                           7.9e-4, worse). On a 5-layer sphere pyramid (unit test) plain 1 595
+//                           iterations, Anderson 246, a = 1.6 993. Not the default: every rate
+//                           stays sublinear on shear steps (see docs/fc-tools.md).
 //   -<p>admm_ksp_*, -<p>admm_pc_*   the linear solver: default preonly + Cholesky through
 //                           CHOLMOD on one rank when W is symmetric (W + rho I is SPD; LU
 //                           otherwise), LU through MUMPS on more,
@@ -33,6 +44,7 @@
 //   -<p>admm_mat_type aij|sbaij|baij   storage of W + rho I handed to the KSP when the
 //                           KSP/PC are chosen by options (default baij).
 #include "solvers/fc.hpp"
+#include "solvers/fc_anderson.hpp"
 #include "solvers/fc_vec.hpp"
 
 #include <petscksp.h>
@@ -69,6 +81,12 @@ protected:
                                &phi_, nullptr));
     PetscCall(PetscOptionsReal("-admm_tau", "Factor rho changes by", "FCADMM", tau_, &tau_,
                                nullptr));
+    PetscCall(PetscOptionsReal("-admm_alpha", "Over-relaxation alpha in (0, 2) (1: none)", "FCADMM",
+                               alpha_, &alpha_, nullptr));
+    PetscCall(PetscOptionsInt("-admm_anderson_m", "Anderson acceleration depth on the Douglas-Rachford point (0: none; replaces -admm_accelerate)",
+                              "FCADMM", anderson_m_, &anderson_m_, nullptr));
+    PetscCall(PetscOptionsReal("-admm_anderson_safeguard", "Drop the Anderson history when the fixed-point residual grows by more",
+                               "FCADMM", anderson_safeguard_, &anderson_safeguard_, nullptr));
     PetscCall(PetscOptionsBool("-admm_accelerate", "Acceleration with restart", "FCADMM", accel,
                                &accel, nullptr));
     PetscCall(PetscOptionsReal("-admm_eta", "Restart when the combined residual does not drop by this factor",
@@ -84,6 +102,11 @@ protected:
     PetscCheck(phi_ > 1 && tau_ > 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "-%sadmm_phi and -%sadmm_tau must be > 1, got %g and %g", prefix_.c_str(),
                prefix_.c_str(), (double)phi_, (double)tau_);
+    PetscCheck(anderson_m_ >= 0 && anderson_safeguard_ > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "-%sadmm_anderson_m must be >= 0 and _safeguard > 0, got %" PetscInt_FMT " and %g",
+               prefix_.c_str(), anderson_m_, (double)anderson_safeguard_);
+    PetscCheck(alpha_ > 0 && alpha_ < 2, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+               "-%sadmm_alpha must lie in (0, 2), got %g", prefix_.c_str(), (double)alpha_);
     PetscCheck(eta_ > 0 && eta_ <= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "-%sadmm_eta must lie in (0, 1], got %g", prefix_.c_str(), (double)eta_);
     adapt_ = adapt;
@@ -119,9 +142,12 @@ protected:
   PetscErrorCode viewImpl(PetscViewer v) const override {
     PetscFunctionBeginUser;
     PetscCall(PetscViewerASCIIPrintf(
-        v, "rho %g x mean diag(W) (last %g), balancing %d (phi %g, tau %g), acceleration %d (eta %g)\n",
+        v, "rho %g x mean diag(W) (last %g), balancing %d (phi %g, tau %g), over-relaxation alpha %g, acceleration %d (eta %g)\n",
         (double)rho_scale_, (double)rho_last_, (int)adapt_, (double)phi_, (double)tau_,
-        (int)accelerate_, (double)eta_));
+        (double)alpha_, (int)accelerate_, (double)eta_));
+    if (anderson_m_ > 0)
+      PetscCall(PetscViewerASCIIPrintf(v, "Anderson acceleration: depth %" PetscInt_FMT ", safeguard %g (last solve: %" PetscInt_FMT " mixes, %" PetscInt_FMT " restarts)\n",
+                                       anderson_m_, (double)anderson_safeguard_, aa_.mixes(), aa_.restarts()));
     PetscCall(PetscViewerASCIIPrintf(v, "last solve: %" PetscInt_FMT " linear iterations, %" PetscInt_FMT " rho changes\n",
                                      lin_its_, rho_changes_));
     if (auto_cholesky_ && asymmetry_ >= 0)
@@ -138,8 +164,8 @@ protected:
     PetscFunctionBeginUser;
     // Work vectors: z (the iterate, in K), ẑ, z_k, ξ, ξ̂, ξ_k, x (the linear solve's r), q_s,
     // the right-hand side, the best iterate.
-    Vec z = r, zh, zk, xi, xih, xik, x, qs, b, best;
-    Vec *w[] = {&zh, &zk, &xi, &xih, &xik, &x, &qs, &b, &best};
+    Vec z = r, zh, zk, xi, xih, xik, x, xa, t, tk, qs, b, best;
+    Vec *w[] = {&zh, &zk, &xi, &xih, &xik, &x, &xa, &t, &tk, &qs, &b, &best};
     for (Vec *v : w) PetscCall(VecDuplicate(r, v));
 
     // rho on the scale of W: its mean diagonal.
@@ -170,6 +196,12 @@ protected:
     PetscCall(VecCopy(z, zk));
     PetscCall(VecCopy(z, x));
     PetscCall(VecCopy(z, best));
+    const bool anderson = anderson_m_ > 0;
+    if (anderson) {
+      PetscCall(aa_.setUp(r, anderson_m_, anderson_safeguard_, 0));
+      aa_.setProject(false);
+      PetscCall(VecWAXPY(tk, 1.0, z, xi)); // the Douglas-Rachford point t = z + ξ
+    }
 
     PetscReal e_k = std::numeric_limits<PetscReal>::infinity(), tau_k = 1;
     PetscReal best_res = std::numeric_limits<PetscReal>::infinity();
@@ -204,13 +236,21 @@ protected:
         break;
       }
 
-      // z = P_K(x + ξ̂); ξ = ξ̂ + x − z; primal and dual residuals.
+      // x_a = alpha x + (1 − alpha) ẑ; t = x_a + ξ̂ (Anderson-mixed from the last ones: it is
+      // the iterate of Douglas-Rachford's fixed-point map); z = P_K(t); ξ = t − z; primal
+      // ‖x − z‖ and dual residuals.
       PetscReal pr, dr, nx, nz, nxi;
-      PetscCall(VecWAXPY(z, 1.0, x, xih));
+      PetscCall(VecAXPBYPCZ(xa, alpha_, 1 - alpha_, 0.0, x, zh));
+      PetscCall(VecWAXPY(t, 1.0, xa, xih));
+      if (anderson) {
+        PetscCall(aa_.mix(p, tk, t));
+        PetscCall(VecCopy(t, tk));
+      }
+      PetscCall(VecCopy(t, z));
       PetscCall(FCProjectConeVec(p, z));
       PetscCall(VecWAXPY(xi, -1.0, z, x));
       PetscCall(VecNorm(xi, NORM_2, &pr));
-      PetscCall(VecAXPY(xi, 1.0, xih));
+      PetscCall(VecWAXPY(xi, -1.0, z, t));
       PetscCall(VecWAXPY(b, -1.0, z, zh));
       PetscCall(VecNorm(b, NORM_2, &dr));
       dr *= rho;
@@ -219,7 +259,10 @@ protected:
       PetscCall(VecNorm(xi, NORM_2, &nxi));
       const PetscReal ecomb = pr * pr + dr * dr;
 
-      if (accelerate_ && ecomb < eta_ * e_k) {
+      if (anderson) {
+        PetscCall(VecCopy(z, zh));
+        PetscCall(VecCopy(xi, xih));
+      } else if (accelerate_ && ecomb < eta_ * e_k) {
         const PetscReal t = 0.5 * (1 + std::sqrt(1 + 4 * tau_k * tau_k)), alpha = (tau_k - 1) / t;
         PetscCall(VecAXPBYPCZ(zh, 1 + alpha, -alpha, 0.0, z, zk));
         PetscCall(VecAXPBYPCZ(xih, 1 + alpha, -alpha, 0.0, xi, xik));
@@ -249,6 +292,10 @@ protected:
           PetscCall(KSPSetOperators(ksp_, A, A));
           rho = rho_new;
           rho_changes_++;
+          if (anderson) { // t is on the old scale of ξ: start a new history
+            aa_.reset();
+            PetscCall(VecWAXPY(tk, 1.0, z, xi));
+          }
         }
       }
       PetscCall(VecCopy(z, zk));
@@ -299,7 +346,10 @@ private:
   }
 
   KSP ksp_ = nullptr;
-  PetscReal rho_scale_ = 1, phi_ = 10, tau_ = 2, eta_ = 0.999, rho_last_ = 0;
+  PetscReal rho_scale_ = 1, phi_ = 10, tau_ = 2, eta_ = 0.999, rho_last_ = 0, alpha_ = 1;
+  PetscInt anderson_m_ = 0;
+  PetscReal anderson_safeguard_ = 1;
+  FCAnderson aa_;
   bool adapt_ = false, accelerate_ = true;
   std::string mat_type_ = MATBAIJ;
   bool auto_cholesky_ = false, cholesky_ = false;

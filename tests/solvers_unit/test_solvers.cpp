@@ -1,5 +1,5 @@
 // Every contact-wise / first-order solver (nsgs with each local solver, relaxation and
-// ordering; pjacobi; apgd in both modes; admm through CHOLMOD, LU and CG) on small multi-contact problems built by hand, checked
+// ordering; pjacobi; apgd in both modes; admm through CHOLMOD, LU and CG, Anderson-mixed, over-relaxed) on small multi-contact problems built by hand, checked
 // with the tests' own dense residual and against closed-form impulses. Run on PETSC_COMM_WORLD,
 // so the same tests exercise MATMPIBAIJ under mpiexec -n 2 (see CMakeLists.txt).
 #include "solvers/fc.hpp"
@@ -57,7 +57,9 @@ std::vector<Config> GeneralConfigs() {
       {"apgd", "apgd", {}},
       {"admm", "admm", {}},
       {"admm_lu_baij", "admm", {{"admm_mat_type", "baij"}, {"admm_pc_type", "lu"}}},
-      {"admm_cg", "admm", {{"admm_ksp_type", "cg"}, {"admm_pc_type", "pbjacobi"}, {"admm_ksp_rtol", "1e-15"}}}};
+      {"admm_cg", "admm", {{"admm_ksp_type", "cg"}, {"admm_pc_type", "pbjacobi"}, {"admm_ksp_rtol", "1e-15"}}},
+      {"admm_anderson", "admm", {{"admm_anderson_m", "5"}}},
+      {"admm_relaxed", "admm", {{"admm_alpha", "1.6"}, {"admm_accelerate", "0"}}}};
   // Over-relaxation is for the pure Gauss–Seidel of one rank: with the Jacobi coupling between
   // ranks it diverges on these small, tightly coupled problems.
   if (size == 1)
@@ -179,4 +181,24 @@ TEST(Solvers, NeverSilentNaN) {
     if (!ierr) EXPECT_EQ(o.res.reason, FCReason::diverged_nan) << c.label;
     else EXPECT_EQ(ierr, PETSC_ERR_FP) << c.label;
   }
+}
+
+TEST(Solvers, AdmmAndersonAndRelaxationCutIterations) {
+  // On a pyramid of spheres plain ADMM converges linearly; Anderson mixing of its
+  // Douglas-Rachford point and over-relaxation must each reach the same tolerance in fewer
+  // iterations (the mixing is then actually taken, not only restarted away). Measured: 1595, 246, 993.
+  const DenseProblem d = SpherePyramid(5, 0.5, 1e-3, 7);
+  Outcome plain, aa, relaxed;
+  ASSERT_EQ(RunSolver(PETSC_COMM_WORLD, d, {"plain", "admm", {{"admm_accelerate", "0"}}}, 1e-9, &plain), 0);
+  ASSERT_EQ(RunSolver(PETSC_COMM_WORLD, d, {"aa", "admm", {{"admm_anderson_m", "5"}}}, 1e-9, &aa), 0);
+  ASSERT_EQ(RunSolver(PETSC_COMM_WORLD, d, {"relaxed", "admm", {{"admm_accelerate", "0"}, {"admm_alpha", "1.6"}}}, 1e-9, &relaxed), 0);
+  for (const Outcome *o : {&plain, &aa, &relaxed}) ASSERT_TRUE(FCReasonConverged(o->res.reason));
+  std::printf("admm iterations on the pyramid: plain %d, Anderson %d, alpha 1.6 %d\n", (int)plain.res.iterations,
+              (int)aa.res.iterations, (int)relaxed.res.iterations);
+  EXPECT_LT(aa.res.iterations, plain.res.iterations);
+  EXPECT_LT(relaxed.res.iterations, plain.res.iterations);
+  // Coulomb friction need not have a unique solution (u differs by 1e-3 between the three
+  // here): each is checked by the tests' own residual.
+  for (const Outcome *o : {&plain, &aa, &relaxed})
+    EXPECT_LE(NaturalMapResidual(d, o->r) / (1 + d.q.norm()), 1e-9 * (1 + 1e-6));
 }
