@@ -157,8 +157,9 @@ PetscErrorCode FCNewton::viewImpl(PetscViewer v) const {
                                      linear_iterative_ ? "iterative" : "direct"));
   PetscCall(PetscViewerASCIIPrintf(v,
                                    "last solve: %" PetscInt_FMT " function evaluations, %" PetscInt_FMT
-                                   " Jacobians, %" PetscInt_FMT " linear solves\n",
-                                   nfunc_, njac_, nlin_));
+                                   " Jacobians, %" PetscInt_FMT " linear solves (%" PetscInt_FMT
+                                   " Krylov iterations, at most %" PetscInt_FMT " in one)\n",
+                                   nfunc_, njac_, nlin_, nkrylov_, nkrylov_max_));
   if (snes_) PetscCall(SNESView(snes_, v));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
@@ -354,9 +355,20 @@ PetscErrorCode FCNewton::PreLinearSolve(KSP, Vec, Vec, void *ctx) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode FCNewton::PostLinearSolve(KSP, Vec, Vec, void *) {
+PetscErrorCode FCNewton::PostLinearSolve(KSP ksp, Vec, Vec, void *ctx) {
+  auto *self = static_cast<FCNewton *>(ctx);
+  PetscInt its;
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventEnd(FC_Newton_LinearSolve, 0, 0, 0, 0));
+  PetscCall(KSPGetIterationNumber(ksp, &its));
+  self->nkrylov_ += its;
+  self->nkrylov_max_ = std::max(self->nkrylov_max_, its);
+  if (self->monitor_) { // the linear solve of each Newton step, under -<p>monitor
+    KSPConvergedReason kr;
+    PetscCall(KSPGetConvergedReason(ksp, &kr));
+    PetscCall(PetscPrintf(self->comm_, "  %s %s linear solve %" PetscInt_FMT ": %" PetscInt_FMT " Krylov iterations, %s\n",
+                          self->prefix_.c_str(), self->type_.c_str(), self->nlin_, its, KSPConvergedReasons[kr]));
+  }
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -404,7 +416,7 @@ PetscErrorCode FCNewton::solveImpl(const FCProblem &p, Vec r, Vec u, FCResult *r
   res_ = res;
   best_residual_ = std::numeric_limits<PetscReal>::infinity();
   fc_reason_ = FCReason::iterating;
-  nfunc_ = njac_ = nlin_ = 0;
+  nfunc_ = njac_ = nlin_ = nkrylov_ = nkrylov_max_ = 0;
   merits_.clear();
   PetscCall(SNESSetFunction(snes_, F_, FormFunction, this));
   PetscCall(SNESSetJacobian(snes_, J_, J_, FormJacobian, this));

@@ -31,6 +31,10 @@
 //       ones: GranularFCC for AC, Capsules-i101 for FB). It makes J
 //       invertible where W is singular (redundant contacts sticking) and fades as F → 0.
 //       Default s = 0.3 (newton_ac), 0.1 (newton_fb), s_min = 1e-10; s = 0 is plain Newton.
+// -<p>monitor also prints each linear solve's Krylov iterations and reason; -<p>view the
+// totals of the last solve.
+// On split-bottom shear steps (hyperstatic closed contacts, r not unique) no configuration
+// converges superlinearly: docs/fc-tools.md has the measurements.
 // Convergence: the common -<p>rtol/-<p>atol on the natural-map residual (FCSolver's test),
 // -<p>max_it Newton steps. The best iterate seen is returned when the solve fails.
 #pragma once
@@ -111,7 +115,7 @@ private:
   std::vector<PetscReal> rho_;
   PetscReal best_residual_ = 0;
   FCReason fc_reason_ = FCReason::iterating;
-  PetscInt nfunc_ = 0, njac_ = 0, nlin_ = 0;
+  PetscInt nfunc_ = 0, njac_ = 0, nlin_ = 0, nkrylov_ = 0, nkrylov_max_ = 0;
 };
 
 } // namespace delassus
