@@ -29,6 +29,11 @@ struct FCProblem {
   Vec C = nullptr;  // low-rank form only: k entries
   Vec q = nullptr;  // 3 entries per contact, same layout as W's rows
   Vec mu = nullptr; // one friction coefficient per contact (same row distribution / 3)
+  // Decomposed problems (optional): E, local rows and columns (MATSEQBAIJ bs 3), such that
+  // W's diagonal part + E is W with every body that contacts of n > 1 ranks touch given n times
+  // its inverse mass (1/n of it per rank). nsgs sweeps a rank's contacts on that operator, so
+  // that the ranks' answers to one body's motion between two exchanges add up to one answer.
+  Mat Esplit = nullptr;
   PetscInt nc = 0;  // number of contacts (global)
   std::string name; // where it came from (file name, "step 120"), for messages only
 };

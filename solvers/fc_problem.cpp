@@ -29,6 +29,7 @@ PetscErrorCode FCProblemDestroy(FCProblem *p) {
   PetscFunctionBeginUser;
   PetscCall(MatDestroy(&p->W));
   PetscCall(MatDestroy(&p->Ws));
+  PetscCall(MatDestroy(&p->Esplit));
   PetscCall(MatDestroy(&p->U));
   PetscCall(VecDestroy(&p->C));
   PetscCall(VecDestroy(&p->q));

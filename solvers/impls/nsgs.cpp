@@ -27,16 +27,17 @@
 // problem much worse (Confeti-ex13 22 -> 45); on 2 ranks GranularFCC 4829 -> 633.
 // -fc_nsgs_anderson_m 0 gives plain nsgs.
 //
-// Under MPI (MATMPIBAIJ) nsgs is a hybrid: Gauss–Seidel on the rank's diagonal part of W,
-// Jacobi on the coupling to other ranks' contacts, whose impulses (ghosts, gathered with a
-// VecScatter over the off-diagonal part's column map) are exchanged before every sweep. The
-// residual is the global one of the same r, identical in meaning for any number of ranks.
-// The Jacobi part converges more slowly (GranularFCC-6x6x6: 4829 sweeps on 2 ranks, 2332 on
-// one) and does not tolerate over-relaxation: keep ω ≤ 1 under MPI.
+// Under MPI (MATMPIBAIJ) nsgs is a hybrid: Gauss–Seidel on the rank's contacts, Jacobi on the
+// coupling to other ranks' contacts, exchanged before every sweep, the bodies that several
+// ranks touch split among them (nsgs_ranks.hpp). The residual is the global one of the same r,
+// identical in meaning for any number of ranks. The Jacobi part converges more slowly
+// (GranularFCC-6x6x6: 4829 sweeps on 2 ranks, 2332 on one) and does not tolerate
+// over-relaxation: keep ω ≤ 1 under MPI.
 #include "solvers/fc.hpp"
 #include "solvers/fc_anderson.hpp"
 #include "solvers/fc_cone.hpp"
 #include "solvers/fc_lowrank.hpp"
+#include "solvers/impls/nsgs_ranks.hpp"
 #include "solvers/local/fc_local.hpp"
 
 #include <petscmat.h>
@@ -51,7 +52,7 @@ namespace delassus {
 
 namespace {
 
-PetscLogEvent FC_NSGS_Sweep = 0, FC_NSGS_Exchange = 0, FC_NSGS_Anderson = 0;
+PetscLogEvent FC_NSGS_Sweep = 0, FC_NSGS_Anderson = 0;
 
 struct SweepData {
   FCBlockCSR A;                 // diagonal part (all of W on one rank)
@@ -185,6 +186,8 @@ protected:
     PetscCall(PetscOptionsInt("-nsgs_anderson_stall",
                               "Stop mixing when the residual fell by < 1% over this many sweeps (0: never)",
                               "FCNSGS", aa_stall_, &aa_stall_, nullptr));
+    PetscCall(PetscOptionsEnum("-nsgs_split", "Across ranks: bodies several ranks touch split among them (nsgs_ranks.hpp)",
+                               "FCNSGS", NSGSSplitNames, (PetscEnum)split_, (PetscEnum *)&split_, nullptr));
     PetscOptionsHeadEnd();
     PetscCheck(aa_m_ >= 0 && aa_every_ >= 1 && aa_safeguard_ > 0 && aa_stall_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
                "-%snsgs_anderson_m must be >= 0, _every >= 1, _safeguard > 0, _stall >= 0; got %" PetscInt_FMT
@@ -206,6 +209,9 @@ protected:
         v, "local solver %s (tol %g, max_it %" PetscInt_FMT "), omega %g, order %s, check every %s\n",
         FCLocalKindNames[(int)local_], (double)prm_.tol, prm_.max_it, (double)omega_,
         orders[order_], check_every_ ? std::to_string(check_every_).c_str() : "adaptive"));
+    PetscMPIInt size;
+    PetscCallMPI(MPI_Comm_size(comm_, &size));
+    if (size > 1) PetscCall(PetscViewerASCIIPrintf(v, "across ranks: split of shared bodies %s\n", NSGSSplitNames[(int)split_]));
     if (aa_m_)
       PetscCall(PetscViewerASCIIPrintf(v, "Anderson acceleration: depth %" PetscInt_FMT ", every %" PetscInt_FMT
                                           " sweeps, restart when the sweep change grows by > %g, stall after %" PetscInt_FMT
@@ -218,7 +224,6 @@ protected:
     PetscFunctionBeginUser;
     if (!FC_NSGS_Sweep) {
       PetscCall(PetscLogEventRegister("FCNSGSSweep", MAT_CLASSID, &FC_NSGS_Sweep));
-      PetscCall(PetscLogEventRegister("FCNSGSExchange", MAT_CLASSID, &FC_NSGS_Exchange));
       PetscCall(PetscLogEventRegister("FCNSGSAnderson", MAT_CLASSID, &FC_NSGS_Anderson));
     }
     const char *name = p.name.c_str();
@@ -232,10 +237,12 @@ protected:
     SweepData d;
     std::vector<PetscInt> diag, order;
     std::vector<FCLocalBlock> blocks;
-    PetscCall(FCLocalBlocksFromProblem(p, local_, opt.c_str(), &blocks));
     FCLowRankRows lr;
     std::vector<PetscScalar> s;
     PetscCall(FCLowRankRowsGet(p, &lr));
+    NSGSRanks ranks; // under MPI: the exchange, and the sweep's operator Ad + the split
+    if (Ao) PetscCall(ranks.setUp(p, Ad, Ao, colmap, split_, &lr, &Ad));
+    PetscCall(FCLocalBlocksFromProblem(p, local_, opt.c_str(), &blocks, Ao ? Ad : nullptr, ranks.lowRankSplit()));
     if (lr.k) {
       s.resize(lr.k);
       d.k = lr.k, d.slot = lr.slot.data(), d.u = lr.u.data(), d.C = lr.c.data(), d.s = s.data();
@@ -255,24 +262,7 @@ protected:
     d.prm = prm_;
     d.omega = omega_;
 
-    // Off-rank coupling: ghost impulses gathered into lvec, cbase = q + B lvec per sweep.
-    FCBlockCSR B;
-    Vec lvec = nullptr;
-    VecScatter ghosts = nullptr;
-    std::vector<PetscScalar> cbase;
-    PetscInt nghost = 0;
-    if (Ao) {
-      PetscInt m, nb;
-      IS is;
-      PetscCall(MatGetLocalSize(Ao, &m, &nb));
-      nghost = nb / 3;
-      PetscCall(ISCreateBlock(PETSC_COMM_SELF, 3, nghost, colmap, PETSC_COPY_VALUES, &is));
-      PetscCall(VecCreateSeq(PETSC_COMM_SELF, 3 * nghost, &lvec));
-      PetscCall(VecScatterCreate(r, is, lvec, nullptr, &ghosts));
-      PetscCall(ISDestroy(&is));
-      if (nghost) PetscCall(FCBlockCSRGet(Ao, name, &B));
-      cbase.resize(3 * n);
-    }
+    std::vector<PetscScalar> cbase(Ao ? 3 * n : 0); // q + the coupling to other ranks, per sweep
 
     const PetscScalar *qa, *mua;
     PetscScalar *ra;
@@ -300,10 +290,10 @@ protected:
     while (reason == FCReason::iterating) {
       if (mixing && it % aa_every_ == 0) PetscCall(VecCopy(r, x_aa));
       if (rng) std::shuffle(order.begin(), order.end(), *rng);
-      if (Ao) PetscCall(offRankCoupling(r, ghosts, lvec, B, qa, n, cbase.data()));
+      if (Ao) PetscCall(ranks.coupling(r, qa, cbase.data()));
       PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
       PetscCall(VecGetArray(r, &ra));
-      if (d.k) PetscCall(lowRankProduct(lr, ra, d.s));
+      if (d.k) PetscCall(lowRankProduct(lr, ra, ranks.lowRankSplit(), d.s));
       failed += omega_ == 1 ? Sweep<false>(d, ra) : Sweep<true>(d, ra);
       PetscCall(VecRestoreArray(r, &ra));
       PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
@@ -332,19 +322,18 @@ protected:
     PetscCall(VecDestroy(&x_aa));
     PetscCall(VecRestoreArrayRead(p.mu, &mua));
     PetscCall(VecRestoreArrayRead(p.q, &qa));
-    PetscCall(FCBlockCSRRestore(&B));
     PetscCall(FCBlockCSRRestore(&d.A));
-    PetscCall(VecScatterDestroy(&ghosts));
-    PetscCall(VecDestroy(&lvec));
+    PetscCall(ranks.reset());
     res->iterations = it;
     res->reason = reason;
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
 private:
-  // s = U^T r (one reduction under MPI: every rank's contacts add to it). Recomputed before
-  // each sweep; within a sweep a rank updates it for its own contacts only (Jacobi across ranks).
-  PetscErrorCode lowRankProduct(const FCLowRankRows &lr, const PetscScalar *r, PetscScalar *s) const {
+  // s = U^T r / split (one reduction under MPI: every rank's contacts add to it). Recomputed
+  // before each sweep; within a sweep a rank updates it for its own contacts only (Jacobi
+  // across ranks), on its share of the body (C scaled by split, nsgs_ranks.hpp).
+  PetscErrorCode lowRankProduct(const FCLowRankRows &lr, const PetscScalar *r, PetscReal split, PetscScalar *s) const {
     PetscFunctionBeginUser;
     std::fill(s, s + lr.k, 0.0);
     for (size_t e = 0; e < lr.contact.size(); e++) {
@@ -352,26 +341,8 @@ private:
       for (PetscInt j = 0; j < lr.k; j++) s[j] += ue[j] * ri[0] + ue[lr.k + j] * ri[1] + ue[2 * lr.k + j] * ri[2];
     }
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, s, (PetscMPIInt)lr.k, MPIU_SCALAR, MPIU_SUM, comm_));
-    PetscFunctionReturn(PETSC_SUCCESS);
-  }
-
-  // cbase = q + B r_ghost for the rank's contacts (B the off-diagonal part of W).
-  PetscErrorCode offRankCoupling(Vec r, VecScatter ghosts, Vec lvec, const FCBlockCSR &B,
-                                 const PetscScalar *qa, PetscInt n, PetscScalar *cbase) const {
-    const PetscScalar *ga;
-    PetscFunctionBeginUser;
-    PetscCall(PetscLogEventBegin(FC_NSGS_Exchange, 0, 0, 0, 0));
-    PetscCall(VecScatterBegin(ghosts, r, lvec, INSERT_VALUES, SCATTER_FORWARD));
-    PetscCall(VecScatterEnd(ghosts, r, lvec, INSERT_VALUES, SCATTER_FORWARD));
-    PetscCall(VecGetArrayRead(lvec, &ga));
-    for (PetscInt i = 0; i < n; i++) {
-      PetscReal c[3] = {qa[3 * i], qa[3 * i + 1], qa[3 * i + 2]};
-      if (B.M)
-        for (PetscInt k = B.ia[i]; k < B.ia[i + 1]; k++) AddBlock(B.a + 9 * k, ga + 3 * B.ja[k], c);
-      cbase[3 * i] = c[0], cbase[3 * i + 1] = c[1], cbase[3 * i + 2] = c[2];
-    }
-    PetscCall(VecRestoreArrayRead(lvec, &ga));
-    PetscCall(PetscLogEventEnd(FC_NSGS_Exchange, 0, 0, 0, 0));
+    if (split != 1)
+      for (PetscInt j = 0; j < lr.k; j++) s[j] /= split;
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
@@ -382,6 +353,7 @@ private:
   PetscInt aa_m_ = 5, aa_every_ = 1, aa_stall_ = 100;
   PetscReal aa_safeguard_ = 1.0;
   int order_ = 0;
+  NSGSSplit split_ = NSGSSplit::all;
 };
 
 } // namespace

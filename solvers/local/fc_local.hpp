@@ -110,8 +110,10 @@ PetscErrorCode FCBlockCSRDiagonal(const FCBlockCSR &v, const char *name, std::ve
 // The diagonal blocks of the locally owned rows of W (its sparse part, SeqBAIJ or the diagonal
 // part of MPIBAIJ, block size 3, plus the low-rank term's), set up for local solves. Errors
 // naming the problem when a row has no diagonal block or when `kind` is analytic and a block is
-// not diag(a, b, b).
+// not diag(a, b, b). nsgs across ranks (solvers/impls/nsgs_ranks.hpp) sweeps on another
+// diagonal part (`diag`, same rows) and the low-rank term with C scaled by lowrank_scale.
 PetscErrorCode FCLocalBlocksFromProblem(const FCProblem &p, FCLocalKind kind, const char *option,
-                                        std::vector<FCLocalBlock> *blocks);
+                                        std::vector<FCLocalBlock> *blocks, Mat diag = nullptr,
+                                        PetscReal lowrank_scale = 1);
 
 } // namespace delassus

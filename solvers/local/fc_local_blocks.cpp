@@ -72,7 +72,8 @@ PetscErrorCode FCLocalOptions(PetscOptionItems *PetscOptionsObject, const char *
 }
 
 PetscErrorCode FCLocalBlocksFromProblem(const FCProblem &p, FCLocalKind kind, const char *option,
-                                        std::vector<FCLocalBlock> *blocks) {
+                                        std::vector<FCLocalBlock> *blocks, Mat diag_part,
+                                        PetscReal lowrank_scale) {
   Mat Ad, W = FCProblemSparse(p);
   FCBlockCSR v;
   FCLowRankRows lr;
@@ -80,7 +81,10 @@ PetscErrorCode FCLocalBlocksFromProblem(const FCProblem &p, FCLocalKind kind, co
   const char *name = p.name.c_str();
   PetscFunctionBeginUser;
   PetscCall(FCLowRankRowsGet(p, &lr));
-  PetscCall(MatGetDiagonalBlock(W, &Ad));
+  if (lowrank_scale != 1)
+    for (PetscScalar &c : lr.c) c *= lowrank_scale;
+  if (diag_part) Ad = diag_part;
+  else PetscCall(MatGetDiagonalBlock(W, &Ad));
   PetscCall(FCBlockCSRGet(Ad, name, &v));
   PetscCall(FCBlockCSRDiagonal(v, name, &diag));
   blocks->resize(v.n);

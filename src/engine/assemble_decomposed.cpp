@@ -82,6 +82,7 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
   PetscCall(ContactsSharingSpheres(w, dec, rstart, &rem));
   const PetscInt nrec = (PetscInt)rem.size() / kWidth;
   std::vector<PetscInt> order(nrec), index(nrec), grow;
+  std::vector<PetscMPIInt> grank; // the rank owning each remote contact (as grow)
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](PetscInt x, PetscInt y) { return rem[x * kWidth + 1] < rem[y * kWidth + 1]; });
   wk.frame.resize(nc);
@@ -92,6 +93,7 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
     const double *r = &rem[e * kWidth];
     if (grow.empty() || grow.back() != (PetscInt)r[1]) {
       grow.push_back((PetscInt)r[1]);
+      grank.push_back((PetscMPIInt)r[3]);
       wk.frame.push_back({});
       std::copy(r + 4, r + 13, wk.frame.back().begin());
     }
@@ -164,6 +166,7 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
   PetscCall(MatAssemblyBegin(a->fc.W, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(a->fc.W, MAT_FINAL_ASSEMBLY));
   if (w.piston.active) PetscCall(SetPistonLowRank(w, a));
+  if (dec.size() > 1) PetscCall(AssembleMassSplit(w, dec, grank, a));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

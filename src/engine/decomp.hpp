@@ -66,6 +66,7 @@ public:
   // The rank owning local sphere b (this one for its own spheres).
   PetscMPIInt ownerOf(PetscInt b) const { return b < nowned_ ? rank_ : ghost_owner_[b - nowned_]; }
   PetscMPIInt rank() const { return rank_; }
+  PetscMPIInt size() const { return size_; }
   // Global body id of local body b (sphere, plane or piston of w).
   PetscInt globalBody(const World &w, PetscInt b) const;
   // Local body of global body g, -1 if this rank holds no copy.

@@ -199,7 +199,7 @@ PetscErrorCode BroadcastState(World *w, CheckpointControl *cc, Case *cs) {
 
 // On several ranks the particles are decomposed (engine/decomp.hpp); what is not decomposed
 // yet refuses with one line rather than run N copies or give wrong numbers.
-PetscErrorCode RequireDecomposable(const Case &cs, const std::string &type, const FCSolver &solver, const FCDump &dump,
+PetscErrorCode RequireDecomposable(const Case &cs, const std::string &type, const FCDump &dump,
                                    const ShadowSolvers &shadows, PetscMPIInt size) {
   PetscFunctionBeginUser;
   const std::string what = !cs.runsDecomposed() ? "-case_type " + type + " is"
@@ -208,12 +208,6 @@ PetscErrorCode RequireDecomposable(const Case &cs, const std::string &type, cons
                                                 : "";
   PetscCheck(what.empty(), PETSC_COMM_WORLD, PETSC_ERR_SUP, "on %d ranks: %s not decomposed over ranks yet; run without mpiexec",
              size, what.c_str());
-  // nsgs's hybrid is Jacobi across ranks: contacts of two ranks on one body (a grain on a slab
-  // face, the piston) each answer the whole of its motion, and on the small split-bottom cell
-  // it diverged (residual 1.1 after 3000 sweeps on 2 ranks, 3e-5 on one; docs/parallel.md).
-  PetscCheck(solver.type() != "nsgs", PETSC_COMM_WORLD, PETSC_ERR_SUP,
-             "on %d ranks: -fc_type nsgs does not converge across ranks (Jacobi between them); use -fc_type apgd, "
-             "pjacobi or newton_fb", size);
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
@@ -257,7 +251,7 @@ PetscErrorCode RunMain() {
   if (help) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCall(CheckOptionsUsed());
   PetscCall(RunControlCheckEnd(&rc, cs->endsRun()));
-  if (many) PetscCall(RequireDecomposable(*cs, cs->name, st.solver(), dump, shadows, size));
+  if (many) PetscCall(RequireDecomposable(*cs, cs->name, dump, shadows, size));
 
   PetscCall(cs->build(&w));
   w.numberDofs();

@@ -17,3 +17,14 @@ foreach(n 2 3)
                         --out ${CMAKE_CURRENT_BINARY_DIR}/restart_n${n}
                 LABELS mpi PROCESSORS 2 TIMEOUT 300)
 endforeach()
+
+# nsgs across ranks on three shear steps of the prepared tiny split-bottom cell: the one-rank
+# solution, in at most twice its sweeps.
+foreach(n 2 3)
+  delassus_test(NAME mpi.nsgs.n${n}
+                COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_nsgs.py --ranks ${n}
+                        --mpiexec ${MPIEXEC_EXECUTABLE} --delassus $<TARGET_FILE:delassus>
+                        --out ${CMAKE_CURRENT_BINARY_DIR}/nsgs_n${n}
+                LABELS mpi PROCESSORS 2 TIMEOUT 300)
+  set_tests_properties(mpi.nsgs.n${n} PROPERTIES FIXTURES_REQUIRED sb_prepared)
+endforeach()

@@ -2,7 +2,7 @@
 """Under mpiexec -n N: an error raised by every rank, or by one rank while the others wait in a
 collective, ends the job promptly with a non-zero status and one line '<program>: error: <cause>'
 (the failing rank's); delassus on N ranks refuses what is not decomposed yet (FCLIB dumps) with
-one line instead of running N copies, and so does nsgs (it does not converge across ranks)."""
+one line instead of running N copies."""
 import argparse
 import os
 import shutil
@@ -72,8 +72,6 @@ class FailFast(harness.TestCase):
                                                   "-output_dir", out], "delassus: error: unused option", "-fc_rtoll", out=out)
         run("delassus with a missing case file", [a.delassus, "-options_file_yaml", os.path.join(a.out, "nope.yaml"),
                                                   "-output_dir", out], "delassus: error: cannot open case file", out=out)
-        run("delassus with nsgs on %d ranks" % n, [a.delassus, "-options_file_yaml", CASE, "-output_dir", out],
-            "delassus: error: on %d ranks: -fc_type nsgs does not converge across ranks" % n, out=out)
         run("delassus with FCLIB dumps on %d ranks" % n, [a.delassus, "-options_file_yaml", CASE, "-fc_type", "apgd", "-fc_dump_every", "1",
                                                           "-output_dir", out],
             "delassus: error: on %d ranks: FCLIB dumps (-fc_dump_*) are not decomposed over ranks yet" % n, out=out)

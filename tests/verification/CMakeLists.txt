@@ -9,10 +9,10 @@ delassus_test(NAME verification.bad-input COMMAND ${DELASSUS_PYTHON} ${CMAKE_CUR
               LABELS system)
 delassus_test(NAME verification.help COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/help.py LABELS system)
 
-# The same closed form with the particles decomposed over 2 and 3 ranks (oversubscribed, apgd:
-# nsgs refuses several ranks): a column of spheres on a plane. (periodic.yaml asks 1e-13 of the
-# velocities, which apgd does not reach, 3e-11, on any rank count; a column crossing slab faces
-# and the periodic boundary is tests/decomp's, the piston packing's force balance too.)
+# The same closed form with the particles decomposed over 2 and 3 ranks (oversubscribed, nsgs
+# across ranks): a column of spheres on a plane. (A column crossing slab faces and the periodic
+# boundary is tests/decomp's, the piston packing's force balance too; nsgs on a dense shear step
+# tests/mpi's mpi.nsgs.)
 foreach(case column)
   string(REPLACE "-" "_" case_ ${case})
   foreach(n 2 3)

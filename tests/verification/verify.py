@@ -5,8 +5,8 @@
 
 Runs build/delassus on cases/verification/<file>.yaml into a temporary directory and checks
 the numbers in its HDF5 output. Each check prints what it compares and fails loudly. With
---ranks N > 1 delassus runs under mpiexec -n N (with -fc_type apgd), its particles decomposed
-over the ranks: the same closed forms hold.
+--ranks N > 1 delassus runs under mpiexec -n N, its particles decomposed over the ranks: the
+same closed forms hold.
 """
 import argparse
 import os
@@ -29,9 +29,8 @@ def run(case_file, *opts):
     out = tempfile.mkdtemp(prefix="delassus-verify-")
     ranks = getattr(harness.TestCase.args, "ranks", 1)
     mpi = [harness.TestCase.args.mpiexec, "-q", "-n", str(ranks)] if ranks > 1 else []
-    solver = ["-fc_type", "apgd"] if ranks > 1 else []  # nsgs refuses several ranks
     cmd = mpi + [os.path.join(BIN, "delassus"), "-options_file_yaml", os.path.join(SRC, "cases", "verification", case_file),
-           "-output_dir", out, "-run_progress_seconds", "0", *solver, *opts]
+           "-output_dir", out, "-run_progress_seconds", "0", *opts]
     p = subprocess.run(cmd, capture_output=True, text=True)
     if p.returncode != 0:
         harness.fail("delassus failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), p.stderr + p.stdout))
