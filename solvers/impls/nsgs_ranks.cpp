@@ -14,6 +14,12 @@ inline void AddBlock(const PetscScalar *B, const PetscScalar *rb, PetscReal sign
   for (int i = 0; i < 3; i++) c[i] += sign * (B[i] * rb[0] + B[3 + i] * rb[1] + B[6 + i] * rb[2]);
 }
 
+PetscInt CountCoupledRows(const FCBlockCSR &A) {
+  PetscInt n = 0;
+  for (PetscInt i = 0; i < A.n; i++) n += A.ia[i + 1] > A.ia[i];
+  return n;
+}
+
 } // namespace
 
 PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscInt *colmap, NSGSSplit split,
@@ -40,6 +46,10 @@ PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscI
     PetscCall(FCBlockCSRGet(p.Esplit, name, &E_));
     *sweep = sweep_;
   }
+  PetscCall(PetscInfo(p.W, "%s: nsgs across ranks: %" PetscInt_FMT " own contacts, %" PetscInt_FMT
+                         " other ranks' contacts coupled (exchanged every sweep), %" PetscInt_FMT " rows coupled to them, %"
+                         PetscInt_FMT " rows with a split body\n",
+                      name, n_, nghost, B_.M ? CountCoupledRows(B_) : 0, E_.M ? CountCoupledRows(E_) : 0));
   if (split != NSGSSplit::none && lr->k) {
     PetscMPIInt has = !lr->contact.empty(), nr;
     PetscCallMPI(MPI_Allreduce(&has, &nr, 1, MPI_INT, MPI_SUM, comm));

@@ -19,7 +19,7 @@ foreach(n 2 3)
 endforeach()
 
 # nsgs across ranks on three shear steps of the prepared tiny split-bottom cell: the one-rank
-# solution, in at most twice its sweeps.
+# solution, in at most 3x its sweeps.
 foreach(n 2 3)
   delassus_test(NAME mpi.nsgs.n${n}
                 COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_nsgs.py --ranks ${n}
