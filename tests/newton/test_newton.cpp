@@ -111,7 +111,8 @@ TEST(NewtonSolvers, SphereColumnCarriesTheWeight) {
       {{"newton_snes_linesearch_type", "basic"}},
       {{"newton_snes_linesearch_type", "l2"}},
       {{"newton_ksp_type", "gmres"}, {"newton_pc_type", "bjacobi"}, {"newton_ksp_rtol", "1e-12"}},
-      {{"newton_iterative_min_contacts", "0"}}, // the large-problem default: GMRES + ILU(0), EW
+      {{"newton_iterative_min_contacts", "0"}}, // GMRES + ILU(0), EW
+      {{"newton_large_min_contacts", "0"}},     // the large-problem default: s = 3e-3, MUMPS LU
       {{"newton_rho_strategy", "constant"}, {"newton_rho", "100"}}};
   for (const std::string &type : kNewtons)
     for (const Options &v : variants) {
@@ -138,8 +139,10 @@ TEST(NewtonSolvers, SlidingSpheresAndBoxes) {
     for (const std::string &type : kNewtons) {
       SCOPED_TRACE(p.name);
       ExpectSolves(p.d, type, {{"max_it", "100"}}, 1e-10, 100);
-      // The large-problem linear solve (GMRES + block ILU(0), Eisenstat-Walker) forced on.
+      // The inexact linear solve (GMRES + block ILU(0), Eisenstat-Walker) forced on.
       ExpectSolves(p.d, type, {{"max_it", "100"}, {"newton_iterative_min_contacts", "0"}}, 1e-10, 100);
+      // The large-problem defaults (s = 3e-3, LU through MUMPS) forced on.
+      ExpectSolves(p.d, type, {{"max_it", "100"}, {"newton_large_min_contacts", "0"}}, 1e-10, 100);
     }
 }
 

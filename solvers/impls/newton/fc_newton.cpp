@@ -86,13 +86,18 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
   PetscCall(PetscOptionsReal("-newton_rho", "Factor c of the rho strategy", "FCNewton",
                              rho_scale_, &rho_scale_, nullptr));
   PetscCall(PetscOptionsReal("-newton_prox", "Proximal regularization s of the Newton matrix (0: none)",
-                             "FCNewton", prox_, &prox_, nullptr));
+                             "FCNewton", prox_, &prox_, &prox_set_));
   PetscCall(PetscOptionsReal("-newton_prox_min", "Floor of the proximal regularization",
                              "FCNewton", prox_min_, &prox_min_, nullptr));
   PetscCall(PetscOptionsReal("-newton_prox_power", "Exponent p of s_k = s (|F_k|/|F_0|)^p",
                              "FCNewton", prox_power_, &prox_power_, nullptr));
   PetscCall(PetscOptionsInt("-newton_ls_memory", "Merits remembered by the nonmonotone line search",
                             "FCNewton", ls_memory_, &ls_memory_, nullptr));
+  PetscCall(PetscOptionsInt("-newton_large_min_contacts",
+                            "From this many contacts on: -newton_large_prox and LU through MUMPS (-1: never)",
+                            "FCNewton", large_min_contacts_, &large_min_contacts_, nullptr));
+  PetscCall(PetscOptionsReal("-newton_large_prox", "Proximal regularization s on large problems unless -newton_prox is given",
+                             "FCNewton", large_prox_, &large_prox_, nullptr));
   PetscCall(PetscOptionsInt("-newton_iterative_min_contacts",
                             "From this many contacts on: GMRES + block ILU(0) with Eisenstat-Walker instead of LU (-1: never)",
                             "FCNewton", iterative_min_contacts_, &iterative_min_contacts_, nullptr));
@@ -102,9 +107,9 @@ PetscErrorCode FCNewton::setFromOptionsImpl(PetscOptionItems *PetscOptionsObject
   PetscOptionsHeadEnd();
   PetscCheck(ls_memory_ >= 1, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-%snewton_ls_memory must be at least 1", prefix_.c_str());
-  PetscCheck(prox_ >= 0 && prox_min_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
-             "-%snewton_prox and -%snewton_prox_min must be non-negative", prefix_.c_str(),
-             prefix_.c_str());
+  PetscCheck(prox_ >= 0 && prox_min_ >= 0 && large_prox_ >= 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
+             "-%snewton_prox, -%snewton_prox_min and -%snewton_large_prox must be non-negative",
+             prefix_.c_str(), prefix_.c_str(), prefix_.c_str());
   PetscCheck(rho_scale_ > 0, comm_, PETSC_ERR_ARG_OUTOFRANGE,
              "-%snewton_rho must be positive, got %g", prefix_.c_str(), (double)rho_scale_);
   rho_strategy_ = (RhoStrategy)is;
@@ -147,13 +152,14 @@ PetscErrorCode FCNewton::viewImpl(PetscViewer v) const {
   PetscCall(PetscViewerASCIIPrintf(v, "semismooth Newton on the %s function, rho %s (c = %g)\n",
                                    functionName(), kRhoStrategies[(int)rho_strategy_],
                                    (double)rho_scale_));
-  if (prox_ > 0)
-    PetscCall(PetscViewerASCIIPrintf(v, "proximal regularization s = %g (floor %g, last %g)\n",
-                                     (double)prox_, (double)prox_min_, (double)s_last_));
+  PetscCall(PetscViewerASCIIPrintf(v, "proximal regularization s = %g, from %" PetscInt_FMT " contacts on %g%s (floor %g; last solve %g, last s %g)\n",
+                                   (double)prox_, large_min_contacts_, (double)(prox_set_ ? prox_ : large_prox_),
+                                   prox_set_ ? " (-newton_prox given)" : "", (double)prox_min_, (double)prox_solve_,
+                                   (double)s_last_));
   PetscCall(viewVariant(v));
   if (!linear_user_set_)
-    PetscCall(PetscViewerASCIIPrintf(v, "linear solve: %s from %" PetscInt_FMT " contacts on (last solve: %s)\n",
-                                     "GMRES + block ILU(0), Eisenstat-Walker", iterative_min_contacts_,
+    PetscCall(PetscViewerASCIIPrintf(v, "linear solve: LU, through MUMPS from %" PetscInt_FMT " contacts on; GMRES + block ILU(0), Eisenstat-Walker from %" PetscInt_FMT " on (last solve: %s)\n",
+                                     large_min_contacts_, iterative_min_contacts_,
                                      linear_iterative_ ? "iterative" : "direct"));
   PetscCall(PetscViewerASCIIPrintf(v,
                                    "last solve: %" PetscInt_FMT " function evaluations, %" PetscInt_FMT
@@ -171,6 +177,8 @@ PetscErrorCode FCNewton::setUpLinearSolver(PetscInt nc) {
   PC pc;
   PetscMPIInt size;
   PetscFunctionBeginUser;
+  const bool large = large_min_contacts_ >= 0 && nc >= large_min_contacts_;
+  prox_solve_ = large && !prox_set_ ? large_prox_ : prox_;
   if (linear_user_set_) PetscFunctionReturn(PETSC_SUCCESS);
   PetscCallMPI(MPI_Comm_size(comm_, &size));
   linear_iterative_ = iterative_min_contacts_ >= 0 && nc >= iterative_min_contacts_;
@@ -186,7 +194,11 @@ PetscErrorCode FCNewton::setUpLinearSolver(PetscInt nc) {
   } else {
     PetscCall(KSPSetType(ksp, KSPPREONLY));
     PetscCall(PCSetType(pc, PCLU));
-    if (size > 1) PetscCall(PCFactorSetMatSolverType(pc, MATSOLVERMUMPS));
+#if defined(PETSC_HAVE_MUMPS)
+    PetscCall(PCFactorSetMatSolverType(pc, size > 1 || large ? MATSOLVERMUMPS : MATSOLVERPETSC));
+#else
+    PetscCall(PCFactorSetMatSolverType(pc, size > 1 ? MATSOLVERMUMPS : MATSOLVERPETSC));
+#endif
     PetscCall(SNESKSPSetUseEW(snes_, PETSC_FALSE));
     PetscCall(SNESSetMaxLinearSolveFailures(snes_, 1));
   }
@@ -323,13 +335,13 @@ PetscErrorCode FCNewton::FormJacobian(SNES, Vec r, Mat J, Mat, void *ctx) {
   PetscCall(VecRestoreArrayRead(self->p_->mu, &mua));
   PetscCall(VecRestoreArrayRead(self->u_, &ua));
   PetscCall(VecRestoreArrayRead(r, &ra));
-  if (self->prox_ > 0) {
+  if (self->prox_solve_ > 0) {
     // B += A sigma (diagonal blocks only): the proximal term of W + sigma I.
     PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &fsq, 1, MPIU_REAL, MPIU_SUM, self->comm_));
     const PetscReal fn = std::sqrt(fsq);
     if (self->njac_ == 0) self->fnorm0_ = fn;
     const PetscReal ratio = self->fnorm0_ > 0 ? fn / self->fnorm0_ : 0;
-    const PetscReal s = self->prox_ * std::clamp(std::pow(ratio, self->prox_power_), std::min(self->prox_min_ / self->prox_, (PetscReal)1), (PetscReal)1);
+    const PetscReal s = self->prox_solve_ * std::clamp(std::pow(ratio, self->prox_power_), std::min(self->prox_min_ / self->prox_solve_, (PetscReal)1), (PetscReal)1);
     self->s_last_ = s;
     for (PetscInt a = 0; a < n; a++) {
       PetscReal *A = AB.data() + 18 * a, *B = A + 9;

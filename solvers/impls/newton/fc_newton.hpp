@@ -15,13 +15,20 @@
 //       preonly + lu; on more than one rank lu through MUMPS. PETSc's bt (cubic backtracking
 //       on the same merit ½‖F‖², slope F·J d), l2, basic, cp are there with
 //       -<p>newton_snes_linesearch_type.
-//   -<p>newton_iterative_min_contacts N (default 2000)   from N contacts on, unless
+//   -<p>newton_large_min_contacts N (default 2000), -<p>newton_large_prox s (3e-3)   from N
+//       contacts on, the proximal regularization is s unless -<p>newton_prox is given, and
+//       the LU goes through MUMPS (also on one rank; PETSc's own LU costs 3x more on a shear
+//       step). Why: on the small cell's shear steps (6 900 contacts, hyperstatic) the variant
+//       defaults (0.3, 0.1) damp the steps to a stall at e ~ 3e-3 against the case's 2.1e-3,
+//       while s = 3e-3 with an exact solve converges (14 Newton steps on step 1500; 3e-4 crawls,
+//       1e-3 oscillates more). -1: the variant's defaults at every size.
+//   -<p>newton_iterative_min_contacts N (default -1: never)   from N contacts on, unless
 //       -<p>newton_ksp_type or -<p>newton_pc_type is given, the linear solve is inexact: GMRES
 //       + block ILU(0) of J (BAIJ, 3x3 blocks), Eisenstat-Walker forcing terms (SNESKSPSetUseEW),
 //       at most 100 GMRES iterations, and a solve stopped at that cap still gives the step (the
-//       line search judges it). Why: on a 6 890-contact shear step an LU of J costs 3 s CPU
-//       (native; MUMPS 1 s) per Newton step, GMRES + ILU(0) 0.05 s, with the same Newton
-//       iterates to 6 digits. -1: always direct.
+//       line search judges it). 0.05 s per Newton step on a shear step against 1 s CPU for
+//       MUMPS, the same iterates at s = 0.3, but at s = 3e-3 GMRES hits its cap at nearly every
+//       step and Newton stalls at e ~ 1.2e-2: the default until 2026-12 from 2000 contacts on.
 //   -<p>newton_ls_memory M (default 10), -<p>newton_ls_alpha a (1e-4)   the nonmonotone
 //       Armijo test ½‖F(r − λd)‖² ≤ max(last M merits) − a λ F·J d (M = 1: monotone Armijo).
 //   -<p>newton_prox s, -<p>newton_prox_min s_min   regularize the Newton matrix as the first
@@ -97,7 +104,9 @@ private:
   // s = prox_ * clamp((‖F‖/‖F_0‖)^prox_power_, prox_min_/prox_, 1) (0: plain Newton).
   PetscReal prox_, prox_min_ = 1e-10, prox_power_ = 1, fnorm0_ = 0, s_last_ = 0;
   PetscInt ls_memory_ = 10;
-  PetscInt iterative_min_contacts_ = 2000;
+  PetscInt iterative_min_contacts_ = -1, large_min_contacts_ = 2000;
+  PetscReal large_prox_ = 3e-3, prox_solve_ = 0; // prox_solve_: the s of the current solve
+  PetscBool prox_set_ = PETSC_FALSE;               // -<p>newton_prox given
   bool linear_user_set_ = false; // -<p>newton_ksp_type or -<p>newton_pc_type given
   bool ksp_max_it_set_ = false;
   bool linear_iterative_ = false; // the last solve's choice (for -fc_view)
