@@ -41,7 +41,7 @@
 // -<p>monitor also prints each linear solve's Krylov iterations and reason; -<p>view the
 // totals of the last solve.
 // On split-bottom shear steps (hyperstatic closed contacts, r not unique) no configuration
-// converges superlinearly: docs/fc-tools.md has the measurements.
+// converges superlinearly; the large-problem defaults converge in 14-25 steps (docs/fc-tools.md).
 // Convergence: the common -<p>rtol/-<p>atol on the natural-map residual (FCSolver's test),
 // -<p>max_it Newton steps. The best iterate seen is returned when the solve fails.
 #pragma once
