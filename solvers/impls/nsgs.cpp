@@ -14,6 +14,14 @@
 // check is placed at half the number of sweeps the observed linear rate predicts, capped at
 // 1/8 of the sweeps done (so at most ~12% extra sweeps past the converged one). With
 // -fc_monitor and k = 0 every sweep is checked. Iterations count sweeps.
+// On shear steps the residual falls sublinearly in the tail (2x per ~10x sweeps), so the rate
+// model overshoots. -fc_nsgs_check_predict (default on, adaptive schedule only) adds a test
+// whenever the last check's residuals, scaled by the change ‖Δr‖ of this sweep over that of
+// the checked one, fall below the tolerance (the ratio ‖Δr‖ / residual is steady to ~1% over
+// hundreds of sweeps there; ‖Δr‖ costs nothing measurable in the sweep), and caps the schedule
+// at 1/4 of the sweeps done. Convergence is still decided by the true residual. On the 10
+// small-cell shear dumps at the case tolerance: 447.5 sweeps per step instead of 470.6 (max
+// 560 instead of 592), same solutions to tolerance.
 //
 // -fc_nsgs_anderson_m m > 0 accelerates the sweep map (fc_anderson.hpp): every
 // -fc_nsgs_anderson_every k sweeps form one application of G, and the iterate is mixed from
@@ -80,13 +88,17 @@ inline void AddBlock(const PetscScalar *B, const PetscScalar *rb, PetscReal c[3]
   c[2] += (B[2] * r0 + B[5] * r1 + B[8] * r2);
 }
 
-// One Gauss–Seidel sweep in place on r; returns the number of failed local solves.
-template <bool Relax>
-PetscInt Sweep(const SweepData &d, PetscScalar *r) {
+// One Gauss–Seidel sweep in place on r; returns the number of failed local solves. With
+// Estimate, *est2 = ‖Δr‖², the squared change of r the sweep made (a residual estimate at no
+// MatMult: on shear steps its ratio to the natural-map residual stays within ~1% over hundreds
+// of sweeps).
+template <bool Relax, bool Estimate>
+PetscInt Sweep(const SweepData &d, PetscScalar *r, PetscReal *est2) {
   const PetscInt *ia = d.A.ia, *ja = d.A.ja;
   const PetscScalar *wa = d.A.a;
   const bool closed_form = d.kind == FCLocalKind::analytic || d.kind == FCLocalKind::hybrid;
   PetscInt failed = 0;
+  PetscReal e2 = 0;
   for (PetscInt n = 0; n < d.A.n; n++) {
     const PetscInt i = d.order[n];
     PetscReal c[3] = {d.cbase[3 * i], d.cbase[3 * i + 1], d.cbase[3 * i + 2]};
@@ -113,12 +125,17 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r) {
     } else {
       ri[0] = rl[0], ri[1] = rl[1], ri[2] = rl[2];
     }
+    if (Estimate) {
+      const PetscReal d0 = ri[0] - r_old[0], d1 = ri[1] - r_old[1], d2 = ri[2] - r_old[2];
+      e2 += d0 * d0 + d1 * d1 + d2 * d2;
+    }
     if (ue)
       for (PetscInt j = 0; j < d.k; j++) {
         const PetscScalar *uj = ue + j;
         d.s[j] += uj[0] * (ri[0] - r_old[0]) + uj[d.k] * (ri[1] - r_old[1]) + uj[2 * d.k] * (ri[2] - r_old[2]);
       }
   }
+  if (Estimate) *est2 = e2;
   return failed;
 }
 
@@ -128,14 +145,25 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r) {
 // the 1/8 cap.
 class CheckSchedule {
 public:
-  CheckSchedule(PetscInt every, bool monitor, PetscReal rtol, PetscReal atol, PetscInt max_it)
-      : every_(every > 0 ? every : (monitor ? 1 : 0)), rtol_(rtol), atol_(atol), max_it_(max_it),
-        next_(std::max<PetscInt>(every_, 1)) {}
+  CheckSchedule(PetscInt every, bool monitor, bool predict, PetscReal rtol, PetscReal atol, PetscInt max_it)
+      : every_(every > 0 ? every : (monitor ? 1 : 0)), predict_(predict && !every_), cap_div_(predict_ ? 4 : 8),
+        rtol_(rtol), atol_(atol), max_it_(max_it), next_(std::max<PetscInt>(every_, 1)) {}
   bool due(PetscInt it) const { return it >= next_ || it >= max_it_; }
-  void checked(PetscInt it, PetscReal scaled, PetscReal e) {
+  // The sweep's residual estimate est (‖Δr‖, Sweep<., true>) scales the residuals of the last
+  // check: true when they predict convergence. est is not a residual (not even its units), but
+  // its ratio to one stays steady, and the ratio of estimates cancels it.
+  bool predictsConverged(PetscReal est) const {
+    if (predict_ && last_est_ > 0) {
+      const PetscReal f = est / last_est_;
+      return (rtol_ > 0 && f * last_res_ <= rtol_) || (atol_ > 0 && f * last_e_ <= atol_);
+    }
+    return false;
+  }
+  void checked(PetscInt it, PetscReal scaled, PetscReal e, PetscReal est) {
+    last_e_ = e, last_est_ = est;
     PetscInt step = every_;
     if (!every_) {
-      step = std::max<PetscInt>(1, it / 8);
+      step = std::max<PetscInt>(1, it / cap_div_);
       if (last_it_ > 0 && scaled > 0 && last_res_ > 0 && scaled < last_res_ && (rtol_ > 0 || (atol_ > 0 && e > 0))) {
         const PetscReal rate = (std::log(scaled) - std::log(last_res_)) / (PetscReal)(it - last_it_);
         PetscReal gap = -PETSC_MAX_REAL; // log of the nearer tolerance over the residual (< 0)
@@ -151,9 +179,11 @@ public:
 
 private:
   PetscInt every_;
+  bool predict_;
+  PetscInt cap_div_; // checks at least every 1/cap_div_ of the sweeps done
   PetscReal rtol_, atol_;
   PetscInt max_it_, next_, last_it_ = 0;
-  PetscReal last_res_ = 0;
+  PetscReal last_res_ = 0, last_e_ = 0, last_est_ = 0;
 };
 
 class FCNSGS : public FCSolver {
@@ -176,6 +206,9 @@ protected:
     PetscCall(PetscOptionsInt("-nsgs_check_every",
                               "Test convergence every k sweeps (0: adaptive schedule)", "FCNSGS",
                               check_every_, &check_every_, nullptr));
+    PetscCall(PetscOptionsBool("-nsgs_check_predict",
+                               "Adaptive schedule: also test when the sweep's own residual estimate predicts convergence",
+                               "FCNSGS", predict_, &predict_, nullptr));
     PetscCall(PetscOptionsInt("-nsgs_anderson_m", "Anderson acceleration depth (0: none)", "FCNSGS",
                               aa_m_, &aa_m_, nullptr));
     PetscCall(PetscOptionsInt("-nsgs_anderson_every", "Sweeps per Anderson-mixed application of the sweep map",
@@ -207,8 +240,9 @@ protected:
     PetscFunctionBeginUser;
     PetscCall(PetscViewerASCIIPrintf(
         v, "local solver %s (tol %g, max_it %" PetscInt_FMT "), omega %g, order %s, check every %s\n",
-        FCLocalKindNames[(int)local_], (double)prm_.tol, prm_.max_it, (double)omega_,
-        orders[order_], check_every_ ? std::to_string(check_every_).c_str() : "adaptive"));
+        FCLocalKindNames[(int)local_], (double)prm_.tol, prm_.max_it, (double)omega_, orders[order_],
+        check_every_ ? std::to_string(check_every_).c_str()
+                     : (predict_ ? "adaptive, and when the sweep's estimate predicts convergence" : "adaptive")));
     PetscMPIInt size;
     PetscCallMPI(MPI_Comm_size(comm_, &size));
     if (size > 1) PetscCall(PetscViewerASCIIPrintf(v, "across ranks: split of shared bodies %s\n", NSGSSplitNames[(int)split_]));
@@ -271,7 +305,8 @@ protected:
     d.cbase = Ao ? cbase.data() : qa;
     d.mu = mua;
     FCReason reason = FCReason::iterating;
-    CheckSchedule schedule(check_every_, monitor_, rtol_, atol_, max_it_);
+    const bool predict = predict_ && !check_every_ && !monitor_;
+    CheckSchedule schedule(check_every_, monitor_, predict, rtol_, atol_, max_it_);
     PetscInt it = 0, failed = 0;
     if (max_it_ == 0) { // no sweep at all: just the test of the given r
       PetscReal scaled, e;
@@ -294,7 +329,11 @@ protected:
       PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
       PetscCall(VecGetArray(r, &ra));
       if (d.k) PetscCall(lowRankProduct(lr, ra, ranks.lowRankSplit(), d.s));
-      failed += omega_ == 1 ? Sweep<false>(d, ra) : Sweep<true>(d, ra);
+      PetscReal est2 = 0;
+      if (predict) failed += omega_ == 1 ? Sweep<false, true>(d, ra, &est2) : Sweep<true, true>(d, ra, &est2);
+      else failed += omega_ == 1 ? Sweep<false, false>(d, ra, nullptr) : Sweep<true, false>(d, ra, nullptr);
+      if (predict && mpi) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &est2, 1, MPIU_REAL, MPIU_SUM, comm_));
+      const PetscReal est = std::sqrt(est2);
       PetscCall(VecRestoreArray(r, &ra));
       PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
       it++;
@@ -303,11 +342,11 @@ protected:
         PetscCall(aa->mix(p, x_aa, r));
         PetscCall(PetscLogEventEnd(FC_NSGS_Anderson, 0, 0, 0, 0));
       }
-      if (!schedule.due(it)) continue;
+      if (!schedule.due(it) && !schedule.predictsConverged(est)) continue;
       PetscReal scaled, e;
       PetscCall(FCResidual(p, r, u, residual_kind_, &scaled, &e));
       reason = checkConvergence(it, scaled, e, res);
-      schedule.checked(it, scaled, e);
+      schedule.checked(it, scaled, e, est);
       if (mixing && aa->stalled(it, scaled)) mixing = false, stalled_at = it;
       if (reason == FCReason::diverged_max_it) {
         PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPIU_INT, MPI_SUM, comm_));
@@ -350,6 +389,7 @@ private:
   FCLocalParams prm_;
   PetscReal omega_ = 1.0;
   PetscInt seed_ = 0, check_every_ = 0;
+  PetscBool predict_ = PETSC_TRUE;
   PetscInt aa_m_ = 5, aa_every_ = 1, aa_stall_ = 100;
   PetscReal aa_safeguard_ = 1.0;
   int order_ = 0;

@@ -2,6 +2,9 @@
 // column of grains loaded by the piston (the slow mode of a sheared cell, with the piston as
 // the low-rank term of W) and on a shared FCLIB sphere packing, it converges, and its r and
 // u = W r + q agree with plain nsgs's to the solve tolerance, in fewer sweeps.
+// The predicted convergence test (-nsgs_check_predict) stops on the same problems no earlier
+// than the first converged sweep (a test every sweep finds it) and no later than the adaptive
+// schedule alone, with the same r.
 #include "engine/assemble.hpp"
 #include "engine/detect.hpp"
 #include "packing.hpp"
@@ -12,6 +15,8 @@
 
 #include <cstdlib>
 #include <string>
+#include <utility>
+#include <vector>
 
 using namespace delassus;
 using delassus::coretest::MakePacking;
@@ -51,17 +56,20 @@ struct Solved {
   ~Solved() { VecDestroy(&r), VecDestroy(&u); }
 };
 
-// nsgs from r = 0 at the relative tolerance rtol (Siconos' residual), Anderson depth m.
-PetscErrorCode Solve(const FCProblem &p, PetscInt m, double rtol, Solved *out) {
+// nsgs from r = 0 at the relative tolerance rtol (Siconos' residual) or the absolute atol,
+// Anderson depth m, further nsgs options (name without the prefix, value).
+PetscErrorCode Solve(const FCProblem &p, PetscInt m, double rtol, Solved *out, double atol = 0,
+                     const std::vector<std::pair<std::string, std::string>> &more = {}) {
   std::unique_ptr<FCSolver> s;
+  std::vector<std::pair<std::string, std::string>> opts = {{"nsgs_anderson_m", std::to_string(m)},
+                                                           {"residual", "siconos"}};
+  opts.insert(opts.end(), more.begin(), more.end());
   PetscFunctionBeginUser;
-  PetscCall(PetscOptionsSetValue(nullptr, "-anderson_test_nsgs_anderson_m", std::to_string(m).c_str()));
-  PetscCall(PetscOptionsSetValue(nullptr, "-anderson_test_residual", "siconos"));
+  for (const auto &[k, v] : opts) PetscCall(PetscOptionsSetValue(nullptr, ("-anderson_test_" + k).c_str(), v.c_str()));
   PetscCall(FCSolverCreate(PETSC_COMM_SELF, "nsgs", &s));
   PetscCall(s->setFromOptions("anderson_test_"));
-  PetscCall(PetscOptionsClearValue(nullptr, "-anderson_test_nsgs_anderson_m"));
-  PetscCall(PetscOptionsClearValue(nullptr, "-anderson_test_residual"));
-  s->setTolerances(rtol, 0, 50000);
+  for (const auto &kv : opts) PetscCall(PetscOptionsClearValue(nullptr, ("-anderson_test_" + kv.first).c_str()));
+  s->setTolerances(rtol, atol, 50000);
   s->setWarmStart(false);
   PetscCall(MatCreateVecs(FCProblemSparse(p), &out->r, &out->u));
   PetscCall(s->solve(p, out->r, out->u, &out->res));
@@ -82,7 +90,41 @@ void ExpectSameSolution(const FCProblem &p, double rtol, double agree, const cha
               (int)plain.res.iterations, (int)aa.res.iterations, RelDiff(aa.r, plain.r));
 }
 
+// Stops with the prediction at k_pred sweeps: k_every <= k_pred <= k_adaptive (k_every the
+// first converged sweep, tested every sweep; k_adaptive the schedule alone), r as k_every's.
+// Returns k_adaptive - k_pred (sweeps saved).
+PetscInt ExpectPredictedStop(const FCProblem &p, double rtol, double atol, double agree, const char *what) {
+  Solved every, adaptive, pred;
+  EXPECT_EQ(Solve(p, 5, rtol, &every, atol, {{"nsgs_check_every", "1"}}), 0);
+  EXPECT_EQ(Solve(p, 5, rtol, &adaptive, atol, {{"nsgs_check_predict", "0"}}), 0);
+  EXPECT_EQ(Solve(p, 5, rtol, &pred, atol), 0);
+  for (const Solved *s : {&every, &adaptive, &pred})
+    EXPECT_TRUE(FCReasonConverged(s->res.reason)) << what << ": " << FCReasonName(s->res.reason);
+  EXPECT_GE(pred.res.iterations, every.res.iterations) << what << ": stopped before converging";
+  EXPECT_LE(pred.res.iterations, adaptive.res.iterations) << what << ": the prediction delayed the test";
+  EXPECT_LT(RelDiff(pred.r, every.r), agree) << what << ": r";
+  std::printf("%s: converged at sweep %d; stopped at %d with the prediction, %d without\n", what,
+              (int)every.res.iterations, (int)pred.res.iterations, (int)adaptive.res.iterations);
+  return adaptive.res.iterations - pred.res.iterations;
+}
+
 } // namespace
+
+TEST(Anderson, PredictedConvergenceTestStopsBetweenTheConvergedSweepAndTheSchedule) {
+  const World w = LoadedColumns();
+  Assembly a;
+  a.lowrank_min_contacts = 1;
+  ASSERT_EQ(AssembleProblem(w, w.s.v, w.s.w, -0.05, &a), 0);
+  const PetscInt saved_columns = ExpectPredictedStop(a.fc, 1e-10, 0, 1e-6, "loaded columns, rtol");
+  FCProblemDestroy(&a.fc);
+  const char *dir = std::getenv("DELASSUS_FCLIB_DIR");
+  const std::string path = std::string(dir ? dir : DELASSUS_FCLIB_DIR_DEFAULT) + "/GranularFCC-6x6x6-s1.hdf5";
+  FCProblem p;
+  ASSERT_EQ(FCProblemLoadFCLIB(PETSC_COMM_SELF, path.c_str(), &p), 0) << path;
+  const PetscInt saved_fcc = ExpectPredictedStop(p, 1e-10, 0, 1e-6, "GranularFCC-6x6x6-s1, rtol");
+  FCProblemDestroy(&p);
+  EXPECT_GT(saved_columns + saved_fcc, 0) << "the prediction never stopped earlier than the schedule";
+}
 
 TEST(Anderson, SameImpulsesOnLoadedColumnsWithTheLowRankPiston) {
   const World w = LoadedColumns();
