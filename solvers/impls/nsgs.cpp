@@ -15,13 +15,17 @@
 // 1/8 of the sweeps done (so at most ~12% extra sweeps past the converged one). With
 // -fc_monitor and k = 0 every sweep is checked. Iterations count sweeps.
 // On shear steps the residual falls sublinearly in the tail (2x per ~10x sweeps), so the rate
-// model overshoots. -fc_nsgs_check_predict (default on, adaptive schedule only) adds a test
+// model overshoots. -fc_nsgs_check_predict (adaptive schedule only) adds a test
 // whenever the last check's residuals, scaled by the change ‖Δr‖ of this sweep over that of
 // the checked one, fall below the tolerance (the ratio ‖Δr‖ / residual is steady to ~1% over
 // hundreds of sweeps there; ‖Δr‖ costs nothing measurable in the sweep), and caps the schedule
 // at 1/4 of the sweeps done. Convergence is still decided by the true residual. On the 10
 // small-cell shear dumps at the case tolerance: 447.5 sweeps per step instead of 470.6 (max
-// 560 instead of 592), same solutions to tolerance.
+// 560 instead of 592), same solutions to tolerance. Off by default for now: it moves the tiny
+// test cell's trajectory (other stopping sweeps, same tolerance) to a realization where
+// split_bottom.analyze's central sigma_zz (441.5 Pa) leaves its 10% band around 500 Pa; the
+// band is within that cell's realization noise (-fc_nsgs_check_every 5 without the prediction
+// gives 586 Pa), so the test's band, not the solver, is what to fix before turning it on.
 //
 // -fc_nsgs_anderson_m m > 0 accelerates the sweep map (fc_anderson.hpp): every
 // -fc_nsgs_anderson_every k sweeps form one application of G, and the iterate is mixed from
@@ -389,7 +393,7 @@ private:
   FCLocalParams prm_;
   PetscReal omega_ = 1.0;
   PetscInt seed_ = 0, check_every_ = 0;
-  PetscBool predict_ = PETSC_TRUE;
+  PetscBool predict_ = PETSC_FALSE; // see the header: off until split_bottom.analyze's band allows another tiny-cell realization
   PetscInt aa_m_ = 5, aa_every_ = 1, aa_stall_ = 100;
   PetscReal aa_safeguard_ = 1.0;
   int order_ = 0;

@@ -97,7 +97,7 @@ PetscInt ExpectPredictedStop(const FCProblem &p, double rtol, double atol, doubl
   Solved every, adaptive, pred;
   EXPECT_EQ(Solve(p, 5, rtol, &every, atol, {{"nsgs_check_every", "1"}}), 0);
   EXPECT_EQ(Solve(p, 5, rtol, &adaptive, atol, {{"nsgs_check_predict", "0"}}), 0);
-  EXPECT_EQ(Solve(p, 5, rtol, &pred, atol), 0);
+  EXPECT_EQ(Solve(p, 5, rtol, &pred, atol, {{"nsgs_check_predict", "1"}}), 0);
   for (const Solved *s : {&every, &adaptive, &pred})
     EXPECT_TRUE(FCReasonConverged(s->res.reason)) << what << ": " << FCReasonName(s->res.reason);
   EXPECT_GE(pred.res.iterations, every.res.iterations) << what << ": stopped before converging";
