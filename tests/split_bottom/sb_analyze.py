@@ -61,8 +61,15 @@ class AnalyzeShearedCell(harness.TestCase):
         check(b["n_grains"] > 100 and abs(b["packing_fraction"] - phi) < 3 * b["count_err"],
               f"packing fraction of the mass field in rows {b['z_range']} R_max {b['packing_fraction']:.4f} "
               f"vs the simulator's {phi:.4f} within 3 x {b['count_err']:.4f} ({b['n_grains']:.0f} grains)")
-        s = r["sigma_zz"]["mean"]
-        check(abs(s / a["pressure"] - 1) < 0.1, f"sigma_zz in the central columns {s:.1f} Pa vs the piston's {a['pressure']} Pa (10%)")
+        # The central columns of the tiny cell hold a few grains per row: the band is 3 standard
+        # errors of the rows' own scatter (rows taken as independent), at least 10%. Realizations
+        # of this cell read 441-586 Pa. The stress normalisation itself is checked tightly by
+        # split_bottom.shear (volume mean against the bottom and piston forces).
+        sz = r["sigma_zz"]
+        s, n = sz["mean"], sz["fit"]["n"]
+        tol = max(0.1, 3 * sz["rel_std"] / math.sqrt(n))
+        check(abs(s / a["pressure"] - 1) < tol, f"sigma_zz in the central columns {s:.1f} Pa vs the piston's "
+              f"{a['pressure']} Pa within {100 * tol:.0f}% (rows' scatter {100 * sz['rel_std']:.0f}%, {n} rows)")
         wt = r["top"]["W_top"]
         check(0 < wt < par["lx"] / 2, f"W_top {wt:.3f} R_max inside the half cell")
         with open(os.path.join(out, "report.md")) as f:
