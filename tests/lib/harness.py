@@ -34,6 +34,16 @@ def fail(msg):
     _running.fail(msg)
 
 
+def mpi_parser(*required):
+    """The options CTest passes to a test of a program under mpiexec: --ranks, --mpiexec,
+    --delassus, --out, and the scripts' own required paths (e.g. "--fail-fast")."""
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--ranks", type=int, required=True)
+    for name in ("--mpiexec", "--delassus", "--out") + required:
+        ap.add_argument(name, required=True)
+    return ap
+
+
 def main(parser=None):
     args, rest = (parser or argparse.ArgumentParser()).parse_known_args()
     TestCase.args = args

@@ -1,30 +1,24 @@
+# mpi_script_test(NAME SCRIPT TIMEOUT [extra arguments]): tests/mpi/SCRIPT.py on 2 and 3 ranks as
+# mpi.NAME.n2/n3, with the options harness.mpi_parser reads.
+function(mpi_script_test name script timeout)
+  foreach(n 2 3)
+    delassus_test(NAME mpi.${name}.n${n}
+                  COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/${script}.py --ranks ${n}
+                          --mpiexec ${MPIEXEC_EXECUTABLE} --delassus $<TARGET_FILE:delassus>
+                          --out ${CMAKE_CURRENT_BINARY_DIR}/${name}_n${n} ${ARGN}
+                  LABELS mpi PROCESSORS 2 TIMEOUT ${timeout})
+  endforeach()
+endfunction()
+
 # The program under mpiexec: an error on one rank or on all ends the job promptly with one line.
 add_executable(fail_fast fail_fast.cpp)
 target_link_libraries(fail_fast PRIVATE delassus_app)
-foreach(n 2 3)
-  delassus_test(NAME mpi.fail_fast.n${n}
-                COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_fail_fast.py --ranks ${n}
-                        --mpiexec ${MPIEXEC_EXECUTABLE} --fail-fast $<TARGET_FILE:fail_fast>
-                        --delassus $<TARGET_FILE:delassus> --out ${CMAKE_CURRENT_BINARY_DIR}/fail_fast_n${n}
-                LABELS mpi PROCESSORS 2 TIMEOUT 240)
-endforeach()
+mpi_script_test(fail_fast check_fail_fast 240 --fail-fast $<TARGET_FILE:fail_fast>)
 
 # Checkpoints of a run on N ranks: restart on N ranks bit-identical, on one rank valid.
-foreach(n 2 3)
-  delassus_test(NAME mpi.restart.n${n}
-                COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_restart.py --ranks ${n}
-                        --mpiexec ${MPIEXEC_EXECUTABLE} --delassus $<TARGET_FILE:delassus>
-                        --out ${CMAKE_CURRENT_BINARY_DIR}/restart_n${n}
-                LABELS mpi PROCESSORS 2 TIMEOUT 300)
-endforeach()
+mpi_script_test(restart check_restart 300)
 
 # nsgs across ranks on three shear steps of the prepared tiny split-bottom cell: the one-rank
 # solution, in at most 3x its sweeps.
-foreach(n 2 3)
-  delassus_test(NAME mpi.nsgs.n${n}
-                COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_nsgs.py --ranks ${n}
-                        --mpiexec ${MPIEXEC_EXECUTABLE} --delassus $<TARGET_FILE:delassus>
-                        --out ${CMAKE_CURRENT_BINARY_DIR}/nsgs_n${n}
-                LABELS mpi PROCESSORS 2 TIMEOUT 300)
-  set_tests_properties(mpi.nsgs.n${n} PROPERTIES FIXTURES_REQUIRED sb_prepared)
-endforeach()
+mpi_script_test(nsgs check_nsgs 300)
+set_tests_properties(mpi.nsgs.n2 mpi.nsgs.n3 PROPERTIES FIXTURES_REQUIRED sb_prepared)

@@ -3,7 +3,6 @@
 collective, ends the job promptly with a non-zero status and one line '<program>: error: <cause>'
 (the failing rank's); delassus on N ranks refuses what is not decomposed yet (FCLIB dumps) with
 one line instead of running N copies."""
-import argparse
 import os
 import shutil
 import subprocess
@@ -11,12 +10,7 @@ import time
 
 import harness
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--ranks", type=int, required=True)
-ap.add_argument("--mpiexec", required=True)
-ap.add_argument("--fail-fast", required=True)
-ap.add_argument("--delassus", required=True)
-ap.add_argument("--out", required=True)
+ap = harness.mpi_parser("--fail-fast")
 SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 CASE = os.path.join(SRC, "cases", "verification", "collision.yaml")
 # Generous against load on a shared machine, far below "waits forever": a rank failing alone

@@ -9,7 +9,6 @@ over the 3 steps stay within 3x the one-rank count. Measured (fixture prepared w
 nsgs): one rank 432 + 295 + 2141 = 2868 sweeps; 2 ranks 703 + 329 + 4854 (2.05x); 3 ranks
 713 + 731 + 5630 (2.47x); 2 ranks without the split (-fc_nsgs_split none) 1809 + 427 + 2748
 here, but on the small cell it diverges (docs/parallel.md)."""
-import argparse
 import os
 import shutil
 import subprocess
@@ -23,11 +22,7 @@ from harness import check
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "split_bottom"))
 from sbtest import PREP, TINY, timeseries  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--ranks", type=int, required=True)
-ap.add_argument("--mpiexec", required=True)
-ap.add_argument("--delassus", required=True)
-ap.add_argument("--out", required=True)
+ap = harness.mpi_parser()
 STEPS = 3
 OPTS = ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-sb_stop_after", "preshear",
         "-sb_preshear_lambda", "0.02", "-fc_type", "nsgs", "-fc_max_it", "20000", "-output_dir", "out"]  # 3 steps of lambda 0.0067

@@ -4,7 +4,6 @@ it): killed (SIGKILL, -checkpoint_kill_at_step) and restarted on the same N rank
 equals the uninterrupted one's bit for bit (every dataset but the wall-clock series and the
 provenance); restarted on one rank it continues validly (the same state, rounded differently
 from there on)."""
-import argparse
 import os
 import shutil
 import subprocess
@@ -18,11 +17,7 @@ from harness import check
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "split_bottom"))
 from h5compare import compare  # noqa: E402
 
-ap = argparse.ArgumentParser()
-ap.add_argument("--ranks", type=int, required=True)
-ap.add_argument("--mpiexec", required=True)
-ap.add_argument("--delassus", required=True)
-ap.add_argument("--out", required=True)
+ap = harness.mpi_parser()
 SRC = os.environ.get("DELASSUS_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 # A gas of 60 grains falling onto the bottom under the piston: contacts across the slab faces
 # and the periodic boundary, the piston's low-rank term, migrations.
