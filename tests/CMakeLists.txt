@@ -1,5 +1,6 @@
 # CTest suite. Each area keeps its tests in its own folder (tests/<area>/CMakeLists.txt) and
-# uses the helpers below, so MPI-as-root settings and paths live in one place.
+# uses the helpers below, so MPI-as-root settings and paths live in one place. No core binding:
+# Open MPI binds rank i of every job to core i, so two mpi tests at once (ctest -j2) shared core 0.
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -7,7 +8,7 @@ set(DELASSUS_FCLIB_DIR "${CMAKE_SOURCE_DIR}/../shared/fclib" CACHE PATH "FCLIB p
 set(DELASSUS_PYTHON /usr/bin/python3)
 set(DELASSUS_TEST_ENV
     OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
-    OMPI_MCA_btl_vader_single_copy_mechanism=none
+    OMPI_MCA_btl_vader_single_copy_mechanism=none OMPI_MCA_hwloc_base_binding_policy=none
     PYTHONPATH=${CMAKE_SOURCE_DIR}/tools/lib:${CMAKE_SOURCE_DIR}/tests/lib
     DELASSUS_SOURCE_DIR=${CMAKE_SOURCE_DIR} DELASSUS_BINARY_DIR=${CMAKE_BINARY_DIR}
     DELASSUS_FCLIB_DIR=${DELASSUS_FCLIB_DIR})

@@ -8,8 +8,10 @@ import subprocess
 
 MONITOR = re.compile(r"^\s*(\S*) (\S+) it\s+(\d+) residual (\S+) error (\S+)")
 
+# No core binding: Open MPI binds rank i of every job to core i, so two jobs at once (ctest -j2, a
+# benchmark beside a run) would share core 0 while core 1 idles.
 MPI_ENV = {"OMPI_ALLOW_RUN_AS_ROOT": "1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM": "1",
-           "OMPI_MCA_rmaps_base_oversubscribe": "1"}
+           "OMPI_MCA_rmaps_base_oversubscribe": "1", "OMPI_MCA_hwloc_base_binding_policy": "none"}
 
 
 def find_delassus_fc(explicit=None):
