@@ -168,16 +168,16 @@ protected:
     Vec *w[] = {&zh, &zk, &xi, &xih, &xik, &x, &xa, &t, &tk, &qs, &b, &best};
     for (Vec *v : w) PetscCall(VecDuplicate(r, v));
 
-    // rho on the scale of W: its mean diagonal.
-    Mat A;
+    // rho on the scale of W: its mean diagonal, taken from W as one BAIJ (the low-rank term,
+    // if any, is in it: MATLRC has no diagonal), which is also the matrix factored.
+    Mat A, Wf;
     PetscReal dsum;
-    PetscCall(MatGetDiagonal(p.W, b));
+    PetscCall(FCProblemAssembled(p, &Wf));
+    PetscCall(MatGetDiagonal(Wf, b));
     PetscCall(VecSum(b, &dsum));
     const PetscReal dmean = dsum / (3 * p.nc);
     const PetscReal rho0 = rho_scale_ * (dmean > 0 ? dmean : 1);
     PetscReal rho = rho0;
-    Mat Wf; // W as one BAIJ: the low-rank term, if any, goes into the factored matrix
-    PetscCall(FCProblemAssembled(p, &Wf));
     PetscCall(MatDuplicate(Wf, MAT_COPY_VALUES, &A));
     PetscCall(MatDestroy(&Wf));
     PetscCall(MatShift(A, rho));

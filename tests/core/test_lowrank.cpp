@@ -112,7 +112,7 @@ TEST(LowRank, EverySolverGivesTheSameImpulses) {
     std::string type;
     double rtol, agree;
   } cases[] = {{"nsgs", 1e-10, 1e-12}, {"pjacobi", 1e-10, 1e-12}, {"apgd", 1e-10, 1e-12},
-               {"newton_ac", 1e-13, 1e-12}, {"newton_fb", 1e-13, 1e-12}};
+               {"newton_ac", 1e-13, 1e-12}, {"newton_fb", 1e-13, 1e-12}, {"admm", 1e-10, 1e-12}};
   for (const auto &c : cases) {
     Solved a, b;
     ASSERT_EQ(Solve(dense.fc, c.type, c.rtol, &a), 0) << c.type;
