@@ -35,10 +35,11 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
               pressure=None, density=2400.0, phi=0.6, alpha_deg=5.0, ratio_vu=0.9,
               ratio_yu=1.0, tau=-0.35, stress_noise=0.002, ortho_amp=0.005, seed=1,
               width_power=None, complete=1, with_fields=True, with_windows=True,
-              sigma_sign=1.0, window_H=True, H_attr=None, window_W_top=None):
+              sigma_sign=1.0, window_H=True, H_attr=None, window_W_top=None, prepare_rows=0):
     """Writes the file and returns the truth (a dict) the analysis should recover.
     window_W_top: optional function of a window's mid lambda giving that window's W_top (a
-    transient); the stresses keep the frame of W_top."""
+    transient); the stresses keep the frame of W_top. prepare_rows: time-series rows before the
+    shear (lambda 0, the piston still at twice H, as while the gas is compressed)."""
     rng = np.random.default_rng(seed)
     H_attr = H if H_attr is None else H_attr     # /fields H; the windows' H override it
     pressure = (25.0 if gravity else 500.0) if pressure is None else pressure
@@ -83,11 +84,11 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
         h.create_dataset("options", data=np.bytes_(
             f"-case_type split_bottom -sb_lx {lx * R} -sb_vshear {VS} -sb_gravity {int(gravity)}"))
         ts = h.create_group("timeseries")
-        lam = np.linspace(0.0, lambda0 + n_windows * dlambda, 50)
+        lam = np.concatenate([np.zeros(prepare_rows), np.linspace(0.0, lambda0 + n_windows * dlambda, 50)])
         ts["step"] = np.arange(len(lam))
         ts["lambda"] = lam
         ts["t"] = lam * R / (2 * VS)
-        ts["piston_z"] = np.full(len(lam), H * R)
+        ts["piston_z"] = np.where(np.arange(len(lam)) < prepare_rows, 2 * H * R, H * R)
         ts["n_contacts"] = np.full(len(lam), 1000)
         ts["fc_iterations"] = np.full(len(lam), 50)
         ts["fc_residual"] = np.full(len(lam), 1e-6)

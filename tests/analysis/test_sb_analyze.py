@@ -292,10 +292,12 @@ class Transient(unittest.TestCase):
         law = lambda lam: 6.0 + 2.0 * math.exp(-lam / 7.7)
         files = [os.path.join(d, f"run{i}.h5") for i in range(3)]
         for i, p in enumerate(files):
-            sb_synthetic.write_run(p, n_windows=16, dlambda=2.5, lambda0=0.0, window_W_top=law, seed=50 + i)
+            sb_synthetic.write_run(p, n_windows=16, dlambda=2.5, lambda0=0.0, window_W_top=law, seed=50 + i,
+                                   prepare_rows=30)
         cls.out = os.path.join(d, "out")
         analyze(*files, "-o", cls.out, "--figures", "none")
-        cls.t = results(cls.out)["transient"]["no_gravity"]
+        cls.results = results(cls.out)
+        cls.t = cls.results["transient"]["no_gravity"]
         f = cls.t["fit"]
         summary("Transient:", [("W_inf", f["W_inf"], 6.0), ("amplitude", f["amplitude"], 2.0),
                                ("relaxation length", f["length"], 7.7)])
@@ -309,6 +311,11 @@ class Transient(unittest.TestCase):
         self.assertEqual(len(self.t["points"]), 16)
         self.assertEqual([p["runs"] for p in self.t["points"]], [3] * 16)
         self.assertAlmostEqual(self.t["points"][0]["lambda_mid"], 1.25)
+
+    def test_window_from_shear_start_excludes_preparation(self):
+        # the preparation's rows have lambda 0 too; its piston at 2 H would bias the mean height
+        for run in self.results["runs"]:
+            self.assertAlmostEqual(run["timeseries"]["H_piston_R_max"], 25.6, places=6)
 
     def test_relaxation_fit(self):
         f = self.t["fit"]

@@ -40,7 +40,8 @@ def _timeseries_summary(run, lam0, lam1):
         lam = ts["lambda"]
         out["steps"] = int(len(lam))
         out["lambda_final"] = float(lam[-1])
-        sel = (lam >= lam0) & (lam <= lam1)
+        # steps before the shear also have lambda 0: a window from the start of shear excludes them
+        sel = (lam >= lam0) & (lam <= lam1) & (lam > 0)
         for k in ("piston_z", "packing_fraction", "coordination", "fc_iterations", "fc_residual",
                   "n_contacts"):
             if k in ts and len(ts[k]) == len(lam) and sel.any():
