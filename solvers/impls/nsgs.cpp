@@ -11,33 +11,23 @@
 //
 // The convergence test costs a MatMult (u = W r + q and the natural map), so it runs every k
 // sweeps (-fc_nsgs_check_every k) or, by default (k = 0), on an adaptive schedule: the next
-// check is placed at half the number of sweeps the observed linear rate predicts, capped at
-// 1/8 of the sweeps done (so at most ~12% extra sweeps past the converged one). With
-// -fc_monitor and k = 0 every sweep is checked. Iterations count sweeps.
-// On shear steps the residual falls sublinearly in the tail (2x per ~10x sweeps), so the rate
-// model overshoots. -fc_nsgs_check_predict (adaptive schedule only) adds a test
-// whenever the last check's residuals, scaled by the change ‖Δr‖ of this sweep over that of
-// the checked one, fall below the tolerance (the ratio ‖Δr‖ / residual is steady to ~1% over
-// hundreds of sweeps there; ‖Δr‖ costs nothing measurable in the sweep), and caps the schedule
-// at 1/4 of the sweeps done. Convergence is still decided by the true residual. On the 10
-// small-cell shear dumps at the case tolerance: 447.5 sweeps per step instead of 470.6 (max
-// 560 instead of 592), same solutions to tolerance. Off by default for now: it moves the tiny
-// test cell's trajectory (other stopping sweeps, same tolerance) to a realization where
-// split_bottom.analyze's central sigma_zz (441.5 Pa) leaves its 10% band around 500 Pa; the
-// band is within that cell's realization noise (-fc_nsgs_check_every 5 without the prediction
-// gives 586 Pa), so the test's band, not the solver, is what to fix before turning it on.
+// check is placed at half the number of sweeps the observed linear rate predicts, capped at a
+// fraction of the sweeps done (1/8, or 1/4 with the prediction below). With -fc_monitor and
+// k = 0 every sweep is checked. Iterations count sweeps.
+// On shear steps the residual falls sublinearly in the tail, so the rate model overshoots; but
+// the ratio of the sweep's change ‖Δr‖ (free in the sweep) to the natural-map residual stays
+// nearly constant there. So, by default (-fc_nsgs_check_predict, adaptive schedule only), a
+// check also runs whenever the last check's residuals, scaled by this sweep's ‖Δr‖ over that of
+// the checked sweep, fall below the tolerance. Convergence is still decided by the true
+// residual, so the answer meets the same tolerance; only the stopping sweep moves (earlier).
 //
 // -fc_nsgs_anderson_m m > 0 accelerates the sweep map (fc_anderson.hpp): every
 // -fc_nsgs_anderson_every k sweeps form one application of G, and the iterate is mixed from
 // the last m ones. The slow mode of a sheared column (its normal impulses scaling together
 // with the piston's load: Gauss–Seidel moves it one contact per sweep) is nearly linear, which
-// is what Anderson's secant model captures. Default m = 5 (depths 3..20 measured alike), every
-// sweep: on the small split-bottom cell, lambda-3 shear from one prepared cell at the case's
-// tolerance, 458 sweeps per step (max 1486, none at the 3000 cap) instead of 1683 (max 3000, 1
-// at the cap), 14.4 instead of 37.2 CPU s per lambda; a mix costs ~1/3 of a sweep. On the
-// FCLIB set from r = 0 at 1e-8: GranularFCC 2332 -> 136 sweeps, KaplasTower 1056 -> 145, no
-// problem much worse (Confeti-ex13 22 -> 45); on 2 ranks GranularFCC 4829 -> 633.
-// -fc_nsgs_anderson_m 0 gives plain nsgs.
+// is what Anderson's secant model captures. Default m = 5 (deeper measured alike), every
+// sweep; -fc_nsgs_anderson_m 0 gives plain nsgs. Measurements of these defaults and of the
+// measures tried and not kept: docs/fc-tools.md ("nsgs on shear steps").
 //
 // Under MPI (MATMPIBAIJ) nsgs is a hybrid: Gauss–Seidel on the rank's contacts, Jacobi on the
 // coupling to other ranks' contacts, exchanged before every sweep, the bodies that several
@@ -393,7 +383,7 @@ private:
   FCLocalParams prm_;
   PetscReal omega_ = 1.0;
   PetscInt seed_ = 0, check_every_ = 0;
-  PetscBool predict_ = PETSC_FALSE; // see the header: off until split_bottom.analyze's band allows another tiny-cell realization
+  PetscBool predict_ = PETSC_TRUE;
   PetscInt aa_m_ = 5, aa_every_ = 1, aa_stall_ = 100;
   PetscReal aa_safeguard_ = 1.0;
   int order_ = 0;
