@@ -331,6 +331,29 @@ class Transient(unittest.TestCase):
         self.assertIsNone(results(out)["transient"])
 
 
+class Report(unittest.TestCase):
+    """report.md's fixed-slope columns read each fit's own numbers by name (they came from the
+    last fit of the loop, so a fit with its alternatives in another order got the wrong ones)."""
+
+    def test_fixed_slope_columns_per_fit(self):
+        from delassus_tools.sb import fit, report
+        names = list(fit.ALTERNATIVE_SLOPES)
+
+        def one(slope, rms):  # a power-law fit with the slope fixed at each name: rms
+            alts = {n: dict(slope=fit.ALTERNATIVE_SLOPES[n], prefactor=1.0, rms_log_residual=rms[n]) for n in rms}
+            return dict(slope=slope, slope_err=0.01, prefactor=1.0, n=3, slope_bootstrap_err=0.02,
+                        rms_log_residual=0.001, fixed_slopes=alts)
+        a = one(0.66, {names[0]: 0.111, names[1]: 0.222})
+        b = one(0.5, {names[1]: 0.444, names[0]: 0.333})  # the other order
+        series = dict(points=[], fits=dict(no_gravity=a, gravity=b, partial=one(0.6, {names[0]: 0.555})),
+                      gravity_ratio=dict(pairs=[]))
+        rows = {ln.split("|")[1].strip(): [c.strip() for c in ln.split("|")[4:-1]]
+                for ln in report._series_section(series, None).splitlines() if "± 0.02" in ln}
+        self.assertEqual(rows["no gravity"], ["0.111", "0.222"])
+        self.assertEqual(rows["gravity"], ["0.333", "0.444"])
+        self.assertEqual(rows["partial"], ["0.555", "n/a"])
+
+
 class Errors(unittest.TestCase):
     @classmethod
     def setUpClass(cls):

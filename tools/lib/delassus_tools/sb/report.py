@@ -200,13 +200,14 @@ def _series_section(series, figs):
                      _fmt(f["prefactor"]) if f else "n/a", f["n"] if f else 0])
     L += ["Power law W_top = c H^b (least squares in log-log; paper: b ≈ 2/3):", "",
           _table(["group", "slope b", "prefactor c", "number of runs"], rows), ""]
+    names = list(fit.ALTERNATIVE_SLOPES)  # the columns: one definition, each fit read by name
     alt = []
     for name, f in series["fits"].items():
         if f and "slope_bootstrap_err" in f:
+            fixed = f["fixed_slopes"]
             alt.append([name.replace("_", " "), _pm(f["slope"], f["slope_bootstrap_err"]),
                         _fmt(f["rms_log_residual"])]
-                       + [_fmt(a["rms_log_residual"]) for a in f["fixed_slopes"].values()])
-            names = list(f["fixed_slopes"])
+                       + [_fmt(fixed[n]["rms_log_residual"]) if n in fixed else "n/a" for n in names])
     if alt:
         L += ["Slope with its bootstrap error (runs resampled; half the 16-84 % range) and the rms "
               "log residual of the free fit and of fits with the slope fixed:", "",
