@@ -4,7 +4,8 @@
 wall-clock /timeseries/seconds_*), to one that never stopped; likewise when the newest
 checkpoint slot is corrupt: the restart warns and falls back to the older slot. Covers a kill in
 the measurement stage (field accumulators, window bookkeeping) and one in the compression stage
-(restart from the gas: the sb_prepare run is the uninterrupted reference)."""
+(restart from the gas: the sb_prepare run is the uninterrupted reference). The killed run's partial
+file holds the windows closed before the kill with /fields' attributes (analysable while a run runs)."""
 import os
 import shutil
 
@@ -22,7 +23,7 @@ class Restart(harness.TestCase):
         root = os.path.join(WORK, "restart")
         shutil.rmtree(root, ignore_errors=True)
         every = 40
-        opts = ["-options_file_yaml", TINY, "-fc_rtol", "1e-4", "-sb_window_lambda", "1", "-output_dir", "out",
+        opts = ["-options_file_yaml", TINY, "-fc_rtol", "1e-4", "-sb_window_lambda", "0.5", "-sb_windows", "2", "-output_dir", "out",
                 "-checkpoint_dir", "ckpt", "-checkpoint_every", str(every), "-output_snapshot_every", "50"]
         from_prep = ["-checkpoint_restart", f"{PREP}/ckpt"]
         s_prep = int(timeseries(f"{PREP}/out/run.h5")["step"][-1])
@@ -33,13 +34,18 @@ class Restart(harness.TestCase):
         ts = timeseries(ref)
         s_end = int(ts["step"][-1])
         measure = ts["step"][ts["stage"] == 4]
-        kill = int(measure[len(measure) // 2])
+        kill = int(measure[len(measure) * 2 // 3])     # in the second window
         check(len(measure) > 2 * every, f"reference: steps {s_prep + 1}..{s_end}, measuring from {measure[0]}; kill at {kill}")
 
         # B: killed in the measurement window, restarted from its own newest slot.
         rc, _ = run(f"{root}/B", opts + from_prep + ["-checkpoint_kill_at_step", str(kill)], expect_rc=None)
         check(rc != 0 and os.path.exists(f"{root}/B/out/run.h5.part") and not os.path.exists(f"{root}/B/out/run.h5"),
               f"killed run: exit status {rc}, partial file left, no final file")
+        with h5py.File(f"{root}/B/out/run.h5.part", "r") as f:
+            a = f["fields"].attrs
+            check(int(a["windows"]) == 1 and "window_0" in f["fields"] and "window_1" not in f["fields"]
+                  and float(a["lx"]) == 0.016 and float(a["H"]) > 0,
+                  f"partial file: {int(a['windows'])} window closed, /fields attributes written (lx {a['lx']}, H {a['H']:.4g})")
         _, out = run(f"{root}/B", opts + ["-checkpoint_restart"])
         check(f"restarted from ckpt at step {kill - kill % every}" in out, "restart took the newest slot")
         diffs = compare(ref, f"{root}/B/out/run.h5")

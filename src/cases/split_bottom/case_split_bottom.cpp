@@ -140,7 +140,7 @@ public:
       fields_.addStep(w, grains(w));
       hsum_ += h * w.par.dt;
       const double end = p_.preshear_lambda + (window_ + 1) * p_.window_lambda;
-      if (lambda_ >= end - 1e-9) PetscCall(closeWindow(out));
+      if (lambda_ >= end - 1e-9) PetscCall(closeWindow(w, out));
     }
     PetscFunctionReturn(PETSC_SUCCESS);
   }
@@ -151,6 +151,15 @@ public:
     hid_t g;
     PetscCall(H5RequireGroup(out->file(), "fields", &g));
     PetscCall(fields_.writeGrid(g));
+    PetscCall(writeFieldAttributes(w, g));
+    H5Gclose(g);
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
+  // /fields' attributes, rewritten at every closed window too, so that the partial file of a long
+  // run (flushed there) can be analysed while it runs (sb-analyze --allow-incomplete).
+  PetscErrorCode writeFieldAttributes(const World &w, hid_t g) const {
+    PetscFunctionBeginUser;
     const double H = htime_ > 0 ? hsum_all_ / htime_ : w.piston.z;
     for (auto [name, v] : std::initializer_list<std::pair<const char *, double>>{
              {"lx", p_.lx}, {"ly", p_.ly}, {"r_max", p_.r_max}, {"r_min", p_.r_min}, {"v_shear", p_.v_shear},
@@ -161,7 +170,6 @@ public:
              {"packing_fraction", H > 0 ? volume_ / (p_.area() * H) : 0.0}})
       PetscCall(H5WriteAttrDouble(g, name, v));
     PetscCall(H5WriteAttrInt(g, "windows", window_));
-    H5Gclose(g);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
@@ -287,25 +295,27 @@ private:
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
-  PetscErrorCode closeWindow(Output *out) {
+  PetscErrorCode closeWindow(const World &w, Output *out) {
     hid_t g, wg;
     PetscFunctionBeginUser;
     if (dec_) PetscCall(fields_.reduce(dec_->comm()));
     const double H = hsum_ / fields_.time();
-    if (writes()) {
-      PetscCall(H5RequireGroup(out->file(), "fields", &g));
-      PetscCall(fields_.writeGrid(g));
-      PetscCall(fields_.writeWindow(g, (int)window_, window_begin_, lambda_));
-      PetscCall(H5RequireGroup(g, ("window_" + std::to_string(window_)).c_str(), &wg));
-      PetscCall(H5WriteAttrDouble(wg, "H", H));
-      H5Gclose(wg);
-      H5Gclose(g);
-    }
     PetscCall(PetscPrintf(PETSC_COMM_WORLD, "split_bottom: window %" PetscInt_FMT " lambda %.3f..%.3f, H %.4g m (%.3f R_max)\n",
                           window_, window_begin_, lambda_, H, H / p_.r_max));
     hsum_all_ += hsum_;
     htime_ += fields_.time();
-    window_++;
+    const PetscInt k = window_++;
+    if (writes()) {
+      PetscCall(H5RequireGroup(out->file(), "fields", &g));
+      PetscCall(fields_.writeGrid(g));
+      PetscCall(fields_.writeWindow(g, (int)k, window_begin_, lambda_));
+      PetscCall(H5RequireGroup(g, ("window_" + std::to_string(k)).c_str(), &wg));
+      PetscCall(H5WriteAttrDouble(wg, "H", H));
+      H5Gclose(wg);
+      PetscCall(writeFieldAttributes(w, g));
+      H5Gclose(g);
+      PetscCall(H5Flush(out->file()));
+    }
     fields_.reset();
     window_begin_ = lambda_;
     hsum_ = 0;
