@@ -10,6 +10,7 @@
 #include "app/program.hpp"
 
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <vector>
 
@@ -101,12 +102,21 @@ PetscErrorCode WriteHistory(const char *path, const FCResult &res) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
+// CPU seconds of this process (rank): on a shared machine the wall time of a solve depends on
+// the load, its CPU time much less.
+double ProcessCpuSeconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
 // Loads, solves (or evaluates) and reports one file; appends its JSON line.
 PetscErrorCode SolveOne(const AppOptions &o, size_t k, FCSolver &solver, std::vector<std::string> *json) {
   const std::string &file = o.files[k];
   FCProblem p;
   Vec r, u, r0 = nullptr;
   FCResult res;
+  double cpu0, cpu = 0;
   PetscFunctionBeginUser;
   PetscCall(FCProblemLoadFCLIB(PETSC_COMM_WORLD, file.c_str(), &p));
   PetscCall(MatCreateVecs(p.W, &r, &u));
@@ -122,7 +132,9 @@ PetscErrorCode SolveOne(const AppOptions &o, size_t k, FCSolver &solver, std::ve
     res.reason = FCReason::iterating;
   } else {
     PetscCall(solver.setUp(p));
+    cpu0 = ProcessCpuSeconds();
     PetscCall(solver.solve(p, r, u, &res));
+    cpu = ProcessCpuSeconds() - cpu0;
   }
   PetscReal siconos, e;
   PetscCall(FCResidual(p, r, u, FCResidualKind::siconos, &siconos, &e));
@@ -134,7 +146,8 @@ PetscErrorCode SolveOne(const AppOptions &o, size_t k, FCSolver &solver, std::ve
   j.add("file", file).add("name", p.name).add("type", o.evaluate_only ? std::string("evaluate") : solver.type());
   j.add("contacts", (long)p.nc).add("iterations", (long)res.iterations).add("residual", (double)res.residual);
   j.add("residual_siconos", (double)siconos).add("error", (double)e).add("reason", FCReasonName(res.reason));
-  j.add("converged", FCReasonConverged(res.reason)).add("seconds", (double)res.seconds).add("ranks", (long)size);
+  j.add("converged", FCReasonConverged(res.reason)).add("seconds", (double)res.seconds).add("cpu_seconds", cpu);
+  j.add("ranks", (long)size);
   json->push_back(j.str());
   if (!o.json)
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,

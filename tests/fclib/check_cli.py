@@ -16,7 +16,7 @@ from delassus_tools import fc
 import harness
 from harness import check
 
-KEYS = {"file", "type", "contacts", "iterations", "residual", "residual_siconos", "reason", "converged", "seconds"}
+KEYS = {"file", "type", "contacts", "iterations", "residual", "residual_siconos", "reason", "converged", "seconds", "cpu_seconds"}
 def run(exe, args):
     env = dict(os.environ, **fc.run.MPI_ENV, OMPI_MCA_ess_singleton_isolated="1")
     return subprocess.run([exe] + args, capture_output=True, text=True, env=env, timeout=120)
