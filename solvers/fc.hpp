@@ -34,6 +34,14 @@ struct FCProblem {
   // its inverse mass (1/n of it per rank). nsgs sweeps a rank's contacts on that operator, so
   // that the ranks' answers to one body's motion between two exchanges add up to one answer.
   Mat Esplit = nullptr;
+  // Decomposed problems (optional): colour[i] of local row i in 0..colours-1 (empty: one colour).
+  // nsgs sweeps the colours one after the other with an exchange between them; the engine
+  // colours a contact by the half of its rank's slab it lies in, so that the contacts of
+  // different ranks swept between two exchanges share no grain (slabs wider than about three
+  // grain diameters), and Esplit splits only a body that contacts of one colour on several
+  // ranks touch. The same number of colours on every rank.
+  PetscInt colours = 1;
+  std::vector<PetscInt> colour;
   PetscInt nc = 0;  // number of contacts (global)
   std::string name; // where it came from (file name, "step 120"), for messages only
 };

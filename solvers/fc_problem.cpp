@@ -34,6 +34,8 @@ PetscErrorCode FCProblemDestroy(FCProblem *p) {
   PetscCall(VecDestroy(&p->C));
   PetscCall(VecDestroy(&p->q));
   PetscCall(VecDestroy(&p->mu));
+  p->colours = 1;
+  p->colour.clear();
   p->nc = 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

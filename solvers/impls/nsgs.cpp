@@ -31,10 +31,14 @@
 //
 // Under MPI (MATMPIBAIJ) nsgs is a hybrid: Gauss–Seidel on the rank's contacts, Jacobi on the
 // coupling to other ranks' contacts, exchanged before every sweep, the bodies that several
-// ranks touch split among them (nsgs_ranks.hpp). The residual is the global one of the same r,
-// identical in meaning for any number of ranks. The Jacobi part converges more slowly
-// (GranularFCC-6x6x6: 4829 sweeps on 2 ranks, 2332 on one) and does not tolerate
-// over-relaxation: keep ω ≤ 1 under MPI.
+// ranks touch split among them (nsgs_ranks.hpp). With the engine's colours (FCProblem::colour:
+// the halves of each rank's slab) a sweep is two half-sweeps, each from an exchange, and the
+// Jacobi part is left to the piston (and to grains of thin slabs): on the small split-bottom
+// cell, 18 shear steps, 2 ranks take about the one-rank sweep count instead of 1.4x it
+// (docs/parallel.md). The residual is the global one of the same r, identical in meaning for
+// any number of ranks. Without colours (an FCLIB file on several ranks) the Jacobi part
+// converges more slowly (GranularFCC-6x6x6: 4829 sweeps on 2 ranks, 2332 on one) and does not
+// tolerate over-relaxation: keep ω ≤ 1 under MPI.
 #include "solvers/fc.hpp"
 #include "solvers/fc_anderson.hpp"
 #include "solvers/fc_cone.hpp"
@@ -62,7 +66,8 @@ struct SweepData {
   const FCLocalBlock *blk;      // local-solver data per contact
   const PetscScalar *cbase;     // q (+ off-rank coupling) per contact
   const PetscScalar *mu;
-  const PetscInt *order;
+  const PetscInt *order;        // the rows to sweep, in order
+  PetscInt norder;
   FCLocalKind kind;
   FCLocalParams prm;
   PetscReal omega;
@@ -93,7 +98,7 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r, PetscReal *est2) {
   const bool closed_form = d.kind == FCLocalKind::analytic || d.kind == FCLocalKind::hybrid;
   PetscInt failed = 0;
   PetscReal e2 = 0;
-  for (PetscInt n = 0; n < d.A.n; n++) {
+  for (PetscInt n = 0; n < d.norder; n++) {
     const PetscInt i = d.order[n];
     PetscReal c[3] = {d.cbase[3 * i], d.cbase[3 * i + 1], d.cbase[3 * i + 2]};
     const PetscInt kd = d.diag[i];
@@ -278,14 +283,25 @@ protected:
     PetscCall(FCBlockCSRGet(Ad, name, &d.A));
     PetscCall(FCBlockCSRDiagonal(d.A, name, &diag));
     const PetscInt n = d.A.n;
+    // The order within each colour (across ranks: nsgs_ranks.hpp), colour after colour.
+    const PetscInt ncolours = Ao ? p.colours : 1;
+    PetscCheck(ncolours == 1 || (PetscInt)p.colour.size() == n, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+               "%s: %" PetscInt_FMT " colours but %zu row colours for %" PetscInt_FMT " rows", name, ncolours,
+               p.colour.size(), n);
+    std::vector<PetscInt> cstart(ncolours + 1, 0);
     order.resize(n);
     std::iota(order.begin(), order.end(), 0);
-    if (order_ == 1) std::reverse(order.begin(), order.end());
+    if (ncolours > 1) {
+      std::stable_sort(order.begin(), order.end(), [&](PetscInt a, PetscInt b) { return p.colour[a] < p.colour[b]; });
+      for (PetscInt i = 0; i < n; i++) cstart[p.colour[i] + 1]++;
+      std::partial_sum(cstart.begin(), cstart.end(), cstart.begin());
+    } else cstart[1] = n;
+    if (order_ == 1)
+      for (PetscInt col = 0; col < ncolours; col++) std::reverse(order.begin() + cstart[col], order.begin() + cstart[col + 1]);
     std::optional<std::mt19937_64> rng; // seeding costs ~1 us: only when shuffling
     if (order_ == 2) rng.emplace(seed_);
     d.diag = diag.data();
     d.blk = blocks.data();
-    d.order = order.data();
     d.kind = local_;
     d.prm = prm_;
     d.omega = omega_;
@@ -318,18 +334,23 @@ protected:
     }
     while (reason == FCReason::iterating) {
       if (mixing && it % aa_every_ == 0) PetscCall(VecCopy(r, x_aa));
-      if (rng) std::shuffle(order.begin(), order.end(), *rng);
-      if (Ao) PetscCall(ranks.coupling(r, qa, cbase.data()));
-      PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
-      PetscCall(VecGetArray(r, &ra));
-      if (d.k) PetscCall(lowRankProduct(lr, ra, ranks.lowRankSplit(), d.s));
       PetscReal est2 = 0;
-      if (predict) failed += omega_ == 1 ? Sweep<false, true>(d, ra, &est2) : Sweep<true, true>(d, ra, &est2);
-      else failed += omega_ == 1 ? Sweep<false, false>(d, ra, nullptr) : Sweep<true, false>(d, ra, nullptr);
+      for (PetscInt col = 0; col < ncolours; col++) {
+        d.order = order.data() + cstart[col], d.norder = cstart[col + 1] - cstart[col];
+        if (rng) std::shuffle(order.begin() + cstart[col], order.begin() + cstart[col + 1], *rng);
+        if (Ao) PetscCall(ranks.coupling(r, qa, d.order, d.norder, cbase.data()));
+        PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
+        PetscCall(VecGetArray(r, &ra));
+        if (d.k) PetscCall(lowRankProduct(lr, ra, ranks.lowRankSplit(), d.s));
+        PetscReal e2 = 0;
+        if (predict) failed += omega_ == 1 ? Sweep<false, true>(d, ra, &e2) : Sweep<true, true>(d, ra, &e2);
+        else failed += omega_ == 1 ? Sweep<false, false>(d, ra, nullptr) : Sweep<true, false>(d, ra, nullptr);
+        est2 += e2;
+        PetscCall(VecRestoreArray(r, &ra));
+        PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
+      }
       if (predict && mpi) PetscCallMPI(MPI_Allreduce(MPI_IN_PLACE, &est2, 1, MPIU_REAL, MPIU_SUM, comm_));
       const PetscReal est = std::sqrt(est2);
-      PetscCall(VecRestoreArray(r, &ra));
-      PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
       it++;
       if (mixing && it % aa_every_ == 0) {
         PetscCall(PetscLogEventBegin(FC_NSGS_Anderson, 0, 0, 0, 0));

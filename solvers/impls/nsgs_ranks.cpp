@@ -59,7 +59,7 @@ PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscI
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode NSGSRanks::coupling(Vec r, const PetscScalar *q, PetscScalar *cbase) {
+PetscErrorCode NSGSRanks::coupling(Vec r, const PetscScalar *q, const PetscInt *rows, PetscInt n, PetscScalar *cbase) {
   const PetscScalar *ga, *ra;
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(FC_NSGS_Exchange, 0, 0, 0, 0));
@@ -67,7 +67,8 @@ PetscErrorCode NSGSRanks::coupling(Vec r, const PetscScalar *q, PetscScalar *cba
   PetscCall(VecScatterEnd(ghosts_, r, lvec_, INSERT_VALUES, SCATTER_FORWARD));
   PetscCall(VecGetArrayRead(lvec_, &ga));
   PetscCall(VecGetArrayRead(r, &ra));
-  for (PetscInt i = 0; i < n_; i++) {
+  for (PetscInt e = 0; e < n; e++) {
+    const PetscInt i = rows[e];
     PetscReal c[3] = {q[3 * i], q[3 * i + 1], q[3 * i + 2]};
     if (B_.M)
       for (PetscInt k = B_.ia[i]; k < B_.ia[i + 1]; k++) AddBlock(B_.a + 9 * k, ga + 3 * B_.ja[k], 1, c);

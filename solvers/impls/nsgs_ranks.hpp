@@ -32,8 +32,9 @@ public:
   PetscErrorCode setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscInt *colmap, NSGSSplit split,
                        FCLowRankRows *lr, Mat *sweep);
   PetscReal lowRankSplit() const { return lrsplit_; }
-  // cbase = q + B r_ghost - E r for the rank's contacts (B: W's off-diagonal part). Collective.
-  PetscErrorCode coupling(Vec r, const PetscScalar *q, PetscScalar *cbase);
+  // cbase = q + B r_ghost - E r for the rank's contacts rows[0..n) (B: W's off-diagonal part).
+  // Collective.
+  PetscErrorCode coupling(Vec r, const PetscScalar *q, const PetscInt *rows, PetscInt n, PetscScalar *cbase);
   PetscErrorCode reset();
 
 private:

@@ -40,6 +40,9 @@ struct Assembly {
   // The piston couples all its contacts densely in W; from this many contacts on it goes into
   // W as the rank-one term U (1/m_p) U^T instead (FCProblemSetLowRank; -1: never).
   PetscInt lowrank_min_contacts = 32;
+  // Decomposed worlds: colours of nsgs' sweep per slab (FCProblem::colour; 1: all contacts
+  // swept between the same two exchanges).
+  PetscInt colours = 2;
   PetscLogEvent ev = 0;
   AssembleWork work;
 };

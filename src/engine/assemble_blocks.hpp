@@ -70,9 +70,10 @@ inline void ForEachCoupled(const PetscInt *p, const PetscInt *pe, const PetscInt
 }
 
 // FCProblem::Esplit of a decomposed assembly (engine/assemble_split.cpp), from the work's
-// contact lists (remote contact nc + m owned by rank grank[m]).
+// contact lists (remote contact nc + m owned by rank grank[m], of colour gcolour[m]) and
+// a->fc's colours.
 PetscErrorCode AssembleMassSplit(const World &w, const Decomposition &dec, const std::vector<PetscMPIInt> &grank,
-                                 Assembly *a);
+                                 const std::vector<PetscInt> &gcolour, Assembly *a);
 
 // q = H v_free + [g/dt, 0, 0] and mu of every contact of w (rows as W's, local numbering).
 PetscErrorCode AssembleRhs(const World &w, const Points &vfree, const Points &wfree, double vzfree, Assembly *a);

@@ -13,20 +13,35 @@ namespace delassus {
 namespace {
 
 // A contact seen from one of its spheres: the sphere's global id, the contact's global block
-// row, the sphere's side (0: body i, 1: body j), the rank owning the contact, its frame n, t1, t2.
-constexpr PetscInt kWidth = 13;
+// row, the sphere's side (0: body i, 1: body j), the rank owning the contact, its frame n, t1,
+// t2, its colour (FCProblem::colour).
+constexpr PetscInt kWidth = 14;
 
-void PackSide(const World &w, const Decomposition &dec, PetscInt k, PetscInt row, int side, std::vector<double> *out) {
+void PackSide(const World &w, const Decomposition &dec, PetscInt k, PetscInt row, int side, PetscInt colour,
+              std::vector<double> *out) {
   const Contacts &c = w.c;
   out->insert(out->end(), {(double)dec.globalId(side ? c.j[k] : c.i[k]), (double)row, (double)side, (double)dec.rank()});
   for (const Points *p : {&c.n, &c.t1, &c.t2})
     for (int d = 0; d < 3; d++) out->push_back((*p)(d, k));
+  out->push_back((double)colour);
+}
+
+// FCProblem::colour: the half of the rank's slab a contact's point lies in (body j is always a
+// sphere: x_j - R_j n is on its surface). Contacts of one colour on two ranks lie at least
+// half a slab minus R_max apart, farther than one grain spans (2 R_max) when the slab is wider
+// than 6 R_max: they share no grain, and nsgs sweeps them by Gauss–Seidel across ranks.
+void ContactColours(const World &w, const Decomposition &dec, PetscInt colours, std::vector<PetscInt> *colour) {
+  const Contacts &c = w.c;
+  colour->assign(colours > 1 ? c.size() : 0, 0);
+  for (PetscInt k = 0; k < (PetscInt)colour->size(); k++)
+    (*colour)[k] = dec.halfOf(w.s.x(1, c.j[k]) - w.s.radius(c.j[k]) * c.n(1, k));
 }
 
 // Every record of another rank's contact that shares a sphere with one of this rank's: each
 // rank sends its contacts' sphere sides to the spheres' owners, and an owner passes each on to
 // the other ranks with a contact on the same sphere.
-PetscErrorCode ContactsSharingSpheres(const World &w, const Decomposition &dec, PetscInt rstart, std::vector<double> *remote) {
+PetscErrorCode ContactsSharingSpheres(const World &w, const Decomposition &dec, PetscInt rstart,
+                                      const std::vector<PetscInt> &colour, std::vector<double> *remote) {
   const Contacts &c = w.c;
   std::vector<double> send, at_owner, back;
   std::vector<PetscMPIInt> dest, back_dest;
@@ -35,7 +50,7 @@ PetscErrorCode ContactsSharingSpheres(const World &w, const Decomposition &dec, 
     for (int side : {0, 1}) {
       const PetscInt b = side ? c.j[k] : c.i[k];
       if (b >= w.s.size() || !BodyHasDofs(w, b)) continue;
-      PackSide(w, dec, k, rstart + k, side, &send);
+      PackSide(w, dec, k, rstart + k, side, colour.empty() ? 0 : colour[k], &send);
       dest.push_back(dec.ownerOf(b));
     }
   PetscCall(SendRecords(dec.comm(), kWidth, send, dest, &at_owner));
@@ -78,11 +93,15 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
   if (dec.rank() == 0) rstart = 0; // MPI_Exscan leaves rank 0's result undefined
 
   // Other ranks' contacts on this rank's spheres: remote contact m gets index nc + m, by global row.
+  const PetscInt colours = dec.size() > 1 ? std::max<PetscInt>(a->colours, 1) : 1;
+  std::vector<PetscInt> colour;
+  ContactColours(w, dec, colours, &colour);
   std::vector<double> rem;
-  PetscCall(ContactsSharingSpheres(w, dec, rstart, &rem));
+  PetscCall(ContactsSharingSpheres(w, dec, rstart, colour, &rem));
   const PetscInt nrec = (PetscInt)rem.size() / kWidth;
   std::vector<PetscInt> order(nrec), index(nrec), grow;
   std::vector<PetscMPIInt> grank; // the rank owning each remote contact (as grow)
+  std::vector<PetscInt> gcolour;  // its colour (as grow)
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](PetscInt x, PetscInt y) { return rem[x * kWidth + 1] < rem[y * kWidth + 1]; });
   wk.frame.resize(nc);
@@ -94,6 +113,7 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
     if (grow.empty() || grow.back() != (PetscInt)r[1]) {
       grow.push_back((PetscInt)r[1]);
       grank.push_back((PetscMPIInt)r[3]);
+      gcolour.push_back((PetscInt)r[13]);
       wk.frame.push_back({});
       std::copy(r + 4, r + 13, wk.frame.back().begin());
     }
@@ -145,6 +165,8 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
     wk.rowptr[k + 1] = (PetscInt)wk.cols.size();
   }
   PetscCall(FCProblemCreate(comm, nc, wk.nnz.data(), onnz.data(), &a->fc));
+  a->fc.colours = colours;
+  a->fc.colour = std::move(colour);
   a->fc.name = "step " + std::to_string(w.step);
 
   PetscCall(MatSetOption(a->fc.W, MAT_ROW_ORIENTED, PETSC_FALSE)); // blocks column-major
@@ -166,7 +188,7 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
   PetscCall(MatAssemblyBegin(a->fc.W, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(a->fc.W, MAT_FINAL_ASSEMBLY));
   if (w.piston.active) PetscCall(SetPistonLowRank(w, a));
-  if (dec.size() > 1) PetscCall(AssembleMassSplit(w, dec, grank, a));
+  if (dec.size() > 1) PetscCall(AssembleMassSplit(w, dec, grank, gcolour, a));
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 

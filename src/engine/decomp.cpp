@@ -130,6 +130,12 @@ bool Decomposition::withinReach(double y, PetscMPIInt r) const {
   return d < reach_;
 }
 
+int Decomposition::halfOf(double y) const {
+  double d = y - (y_lo_ + ly_ * (rank_ + 0.5) / size_);
+  if (periodic_) d -= ly_ * std::round(d / ly_);
+  return d >= 0;
+}
+
 PetscInt Decomposition::globalBody(const World &w, PetscInt b) const {
   return b < w.s.size() ? gid_[b] : ntotal_ + (b - w.s.size());
 }

@@ -55,6 +55,8 @@ public:
   PetscMPIInt slabOf(double y) const;
   // Whether y lies within reach of slab r (minimum image in a periodic direction).
   bool withinReach(double y, PetscMPIInt r) const;
+  // The half of this rank's slab y is nearer to: 0 the lower, 1 the upper (minimum image).
+  int halfOf(double y) const;
   bool distributed() const { return ntotal_ > 0; } // until distribute(), a rank holds the whole world
   PetscInt owned() const { return nowned_; }
   PetscInt total() const { return ntotal_; }

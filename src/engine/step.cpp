@@ -41,6 +41,10 @@ PetscErrorCode Stepper::setUp() {
                             "The piston goes into W as a low-rank term U C U^T when it has at least this many "
                             "contacts (-1: never)",
                             "AssembleProblem", asm_.lowrank_min_contacts, &asm_.lowrank_min_contacts, nullptr));
+  PetscCall(PetscOptionsRangeInt("-colours",
+                                 "On several ranks: nsgs sweeps each slab's halves one after the other, an exchange "
+                                 "between (2), or all its contacts between two exchanges (1)",
+                                 "AssembleProblemDecomposed", asm_.colours, &asm_.colours, nullptr, 1, 2));
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
 }

@@ -19,6 +19,6 @@ mpi_script_test(fail_fast check_fail_fast 240 --fail-fast $<TARGET_FILE:fail_fas
 mpi_script_test(restart check_restart 300)
 
 # nsgs across ranks on three shear steps of the prepared tiny split-bottom cell: the one-rank
-# solution, in at most 3x its sweeps.
+# solution, in at most 1.5x its sweeps.
 mpi_script_test(nsgs check_nsgs 300)
 set_tests_properties(mpi.nsgs.n2 mpi.nsgs.n3 PROPERTIES FIXTURES_REQUIRED sb_prepared)

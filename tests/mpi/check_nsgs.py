@@ -5,10 +5,12 @@ on one rank and on N (-fc_max_it 20000: the third step needs 2141 sweeps on one 
 N-rank step converges to the case's tolerance (rtol 1e-5); the contacts, the force on the
 piston and the piston's height agree with the one-rank run's to that tolerance (1e-4 relative,
 1e-7 m; on one rank a reversed contact order moves them by ~3e-5 and ~3e-8 m); the sweeps
-over the 3 steps stay within 3x the one-rank count. Measured (fixture prepared with Anderson
-nsgs): one rank 432 + 295 + 2141 = 2868 sweeps; 2 ranks 703 + 329 + 4854 (2.05x); 3 ranks
-713 + 731 + 5630 (2.47x); 2 ranks without the split (-fc_nsgs_split none) 1809 + 427 + 2748
-here, but on the small cell it diverges (docs/parallel.md)."""
+over the 3 steps stay within 1.5x the one-rank count. Measured (fixture prepared with Anderson
+nsgs): one rank 432 + 295 + 2141 = 2868 sweeps; with the two colours per slab (each slab's
+halves swept one after the other, an exchange between: Gauss–Seidel across ranks) 2 ranks
+429 + 339 + 491 (0.44x), 3 ranks 601 + 950 + 518 (0.72x); the one-colour hybrid
+(-assemble_colours 1, Jacobi across ranks) took 703 + 329 + 4854 (2.05x) and 713 + 731 + 5630
+(2.47x), outside the bound."""
 import os
 import shutil
 import subprocess
@@ -51,7 +53,7 @@ class NSGSAcrossRanks(harness.TestCase):
         check(np.all(many["fc_reason"] <= 3) and np.all(one["fc_reason"] <= 3),
               f"every step converged on 1 and {n} ranks (reasons {one['fc_reason']}, {many['fc_reason']})")
         s1, sn = int(one["fc_iterations"].sum()), int(many["fc_iterations"].sum())
-        check(sn <= 3 * s1, f"sweeps over {STEPS} steps: {s1} on one rank, {sn} on {n} (<= 3x)")
+        check(sn <= 1.5 * s1, f"sweeps over {STEPS} steps: {s1} on one rank, {sn} on {n} (<= 1.5x)")
         check(np.array_equal(many["n_contacts"], one["n_contacts"]), f"the same contacts on {n} ranks: {many['n_contacts']}")
         err = np.abs(many["piston_force"] - one["piston_force"]).max() / np.abs(one["piston_force"]).max()
         check(err < 1e-4, f"force on the piston on {n} ranks within {err:.2g} (relative) of the one-rank run's (< 1e-4)")
