@@ -5,8 +5,8 @@
 // with the m×m normal equations (Gram matrix of ΔF kept column by column, solved by Eigen).
 // Safeguard: when ‖f‖ grows by more than the factor `safeguard` after a mixed step, the history
 // is dropped and the plain iterate g is kept (nonsmooth changes of the contact status make old
-// differences useless). Vector work is PETSc's (VecMDot, VecMAXPY): it runs on any
-// distribution of the contacts.
+// differences useless). The vector work is local loops, VecMDot and VecMAXPY (fc_anderson.cpp):
+// it runs on any distribution of the contacts.
 // Stall guard: on some shear steps the mixed iterates stop improving just above the tolerance
 // (a contact switching status at every mix; measured: natural residual flat at 1.09x atol from
 // sweep ~450 to the 3000 cap, while plain sweeps converge in 1671). stalled() is told the
@@ -30,8 +30,9 @@ public:
 
   // Vectors like tmpl, depth m >= 1; forgets any history. stall_sweeps 0: never stalled.
   PetscErrorCode setUp(Vec tmpl, PetscInt m, PetscReal safeguard, PetscInt stall_sweeps);
-  // x: the point G was applied to; g = G(x), replaced by the next iterate (in K).
-  PetscErrorCode mix(const FCProblem &p, Vec x, Vec g);
+  // x: the point G was applied to; g = G(x), replaced by the next iterate (in K), which next
+  // (if given, may be x: the start of the next application) receives too.
+  PetscErrorCode mix(const FCProblem &p, Vec x, Vec g, Vec next = nullptr);
   void reset() { have_prev_ = false, count_ = head_ = 0; }
   // Whether the mixed iterate is projected on K (default): off for a map on other variables
   // (ADMM's Douglas-Rachford point, not an impulse).

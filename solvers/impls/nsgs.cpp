@@ -5,7 +5,8 @@
 // Coulomb problem (-fc_nsgs_local analytic|projection|newton_ac|hybrid, see fc_local.hpp) and
 // relaxes r_i ← ω r_i^local + (1 − ω) r_i (-fc_nsgs_omega; projected back onto K when ω > 1).
 // The sweep reads W's blocks in place (block CSR from MatGetRowIJ + MatSeqBAIJGetArray), so a
-// sweep with the analytic local solver costs about one MatMult. With the low-rank form of W
+// sweep with the analytic local solver costs about one MatMult; its block-row products use
+// AVX2/FMA where the CPU has them (-fc_nsgs_simd, nsgs_rows.hpp: half the sweep's instructions). With the low-rank form of W
 // (fc.hpp: the piston) it reads the sparse part and carries s = U^T r, so a contact of the
 // piston costs O(k) more instead of a dense row of blocks.
 //
@@ -44,6 +45,7 @@
 #include "solvers/fc_cone.hpp"
 #include "solvers/fc_lowrank.hpp"
 #include "solvers/impls/nsgs_ranks.hpp"
+#include "solvers/impls/nsgs_rows.hpp"
 #include "solvers/local/fc_local.hpp"
 
 #include <petscmat.h>
@@ -78,21 +80,12 @@ struct SweepData {
   PetscScalar *s = nullptr;
 };
 
-// c += B rb. The parentheses keep one add per block on each accumulator's dependency chain
-// (as PETSc's MatMult_SeqBAIJ_3 does): without them the sweep is latency-bound, 3x slower.
-inline void AddBlock(const PetscScalar *B, const PetscScalar *rb, PetscReal c[3]) {
-  const PetscReal r0 = rb[0], r1 = rb[1], r2 = rb[2];
-  c[0] += (B[0] * r0 + B[3] * r1 + B[6] * r2);
-  c[1] += (B[1] * r0 + B[4] * r1 + B[7] * r2);
-  c[2] += (B[2] * r0 + B[5] * r1 + B[8] * r2);
-}
-
 // One Gauss–Seidel sweep in place on r; returns the number of failed local solves. With
 // Estimate, *est2 = ‖Δr‖², the squared change of r the sweep made (a residual estimate at no
 // MatMult: on shear steps its ratio to the natural-map residual stays within ~1% over hundreds
 // of sweeps).
-template <bool Relax, bool Estimate>
-PetscInt Sweep(const SweepData &d, PetscScalar *r, PetscReal *est2) {
+template <bool Relax, bool Estimate, class Row>
+__attribute__((always_inline)) inline PetscInt SweepWith(const SweepData &d, PetscScalar *r, PetscReal *est2) {
   const PetscInt *ia = d.A.ia, *ja = d.A.ja;
   const PetscScalar *wa = d.A.a;
   const bool closed_form = d.kind == FCLocalKind::analytic || d.kind == FCLocalKind::hybrid;
@@ -101,9 +94,7 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r, PetscReal *est2) {
   for (PetscInt n = 0; n < d.norder; n++) {
     const PetscInt i = d.order[n];
     PetscReal c[3] = {d.cbase[3 * i], d.cbase[3 * i + 1], d.cbase[3 * i + 2]};
-    const PetscInt kd = d.diag[i];
-    for (PetscInt k = ia[i]; k < kd; k++) AddBlock(wa + 9 * k, r + 3 * ja[k], c);
-    for (PetscInt k = kd + 1; k < ia[i + 1]; k++) AddBlock(wa + 9 * k, r + 3 * ja[k], c);
+    Row::add(ja, wa, ia[i], d.diag[i], ia[i + 1], r, c);
     PetscScalar *ri = r + 3 * i;
     const PetscInt e = d.k ? d.slot[i] : -1;
     const PetscScalar *ue = e >= 0 ? d.u + 3 * d.k * e : nullptr;
@@ -136,6 +127,30 @@ PetscInt Sweep(const SweepData &d, PetscScalar *r, PetscReal *est2) {
   }
   if (Estimate) *est2 = e2;
   return failed;
+}
+
+template <bool Relax, bool Estimate> PetscInt Sweep(const SweepData &d, PetscScalar *r, PetscReal *est2) {
+  return SweepWith<Relax, Estimate, NSGSRowScalar>(d, r, est2);
+}
+#ifdef DELASSUS_NSGS_AVX2
+template <bool Relax, bool Estimate> DELASSUS_AVX2 PetscInt SweepAVX2(const SweepData &d, PetscScalar *r, PetscReal *est2) {
+  return SweepWith<Relax, Estimate, NSGSRowAVX2>(d, r, est2);
+}
+#endif
+
+// One sweep with the chosen variant (relaxation, estimate, kernel).
+PetscInt SweepOnce(const SweepData &d, bool avx2, bool estimate, PetscScalar *r, PetscReal *est2) {
+  const bool relax = d.omega != 1;
+#ifdef DELASSUS_NSGS_AVX2
+  if (avx2) {
+    if (estimate) return relax ? SweepAVX2<true, true>(d, r, est2) : SweepAVX2<false, true>(d, r, est2);
+    return relax ? SweepAVX2<true, false>(d, r, est2) : SweepAVX2<false, false>(d, r, est2);
+  }
+#else
+  (void)avx2;
+#endif
+  if (estimate) return relax ? Sweep<true, true>(d, r, est2) : Sweep<false, true>(d, r, est2);
+  return relax ? Sweep<true, false>(d, r, est2) : Sweep<false, false>(d, r, est2);
 }
 
 // When to test convergence next (see the header comment). The rate is measured on the scaled
@@ -208,6 +223,8 @@ protected:
     PetscCall(PetscOptionsBool("-nsgs_check_predict",
                                "Adaptive schedule: also test when the sweep's own residual estimate predicts convergence",
                                "FCNSGS", predict_, &predict_, nullptr));
+    PetscCall(PetscOptionsBool("-nsgs_simd", "Block-row products with AVX2/FMA when the CPU has them (nsgs_rows.hpp)",
+                               "FCNSGS", simd_, &simd_, nullptr));
     PetscCall(PetscOptionsInt("-nsgs_anderson_m", "Anderson acceleration depth (0: none)", "FCNSGS",
                               aa_m_, &aa_m_, nullptr));
     PetscCall(PetscOptionsInt("-nsgs_anderson_every", "Sweeps per Anderson-mixed application of the sweep map",
@@ -242,6 +259,8 @@ protected:
         FCLocalKindNames[(int)local_], (double)prm_.tol, prm_.max_it, (double)omega_, orders[order_],
         check_every_ ? std::to_string(check_every_).c_str()
                      : (predict_ ? "adaptive, and when the sweep's estimate predicts convergence" : "adaptive")));
+    PetscCall(PetscViewerASCIIPrintf(v, "block-row products: %s\n",
+                                     simd_ && NSGSHaveAVX2() ? "AVX2/FMA" : (simd_ ? "scalar (no AVX2/FMA on this CPU)" : "scalar")));
     PetscMPIInt size;
     PetscCallMPI(MPI_Comm_size(comm_, &size));
     if (size > 1) PetscCall(PetscViewerASCIIPrintf(v, "across ranks: split of shared bodies %s\n", NSGSSplitNames[(int)split_]));
@@ -316,6 +335,7 @@ protected:
     d.mu = mua;
     FCReason reason = FCReason::iterating;
     const bool predict = predict_ && !check_every_ && !monitor_;
+    const bool avx2 = simd_ && NSGSHaveAVX2();
     CheckSchedule schedule(check_every_, monitor_, predict, rtol_, atol_, max_it_);
     PetscInt it = 0, failed = 0;
     if (max_it_ == 0) { // no sweep at all: just the test of the given r
@@ -333,7 +353,8 @@ protected:
       PetscCall(VecDuplicate(r, &x_aa));
     }
     while (reason == FCReason::iterating) {
-      if (mixing && it % aa_every_ == 0) PetscCall(VecCopy(r, x_aa));
+      // mixed every sweep, the mix itself leaves the next start in x_aa
+      if (mixing && it % aa_every_ == 0 && (aa_every_ > 1 || it == 0)) PetscCall(VecCopy(r, x_aa));
       PetscReal est2 = 0;
       for (PetscInt col = 0; col < ncolours; col++) {
         d.order = order.data() + cstart[col], d.norder = cstart[col + 1] - cstart[col];
@@ -343,8 +364,7 @@ protected:
         PetscCall(VecGetArray(r, &ra));
         if (d.k) PetscCall(lowRankProduct(lr, ra, ranks.lowRankSplit(), d.s));
         PetscReal e2 = 0;
-        if (predict) failed += omega_ == 1 ? Sweep<false, true>(d, ra, &e2) : Sweep<true, true>(d, ra, &e2);
-        else failed += omega_ == 1 ? Sweep<false, false>(d, ra, nullptr) : Sweep<true, false>(d, ra, nullptr);
+        failed += SweepOnce(d, avx2, predict, ra, &e2);
         est2 += e2;
         PetscCall(VecRestoreArray(r, &ra));
         PetscCall(PetscLogEventEnd(FC_NSGS_Sweep, 0, 0, 0, 0));
@@ -354,7 +374,7 @@ protected:
       it++;
       if (mixing && it % aa_every_ == 0) {
         PetscCall(PetscLogEventBegin(FC_NSGS_Anderson, 0, 0, 0, 0));
-        PetscCall(aa->mix(p, x_aa, r));
+        PetscCall(aa->mix(p, x_aa, r, aa_every_ == 1 ? x_aa : nullptr));
         PetscCall(PetscLogEventEnd(FC_NSGS_Anderson, 0, 0, 0, 0));
       }
       if (!schedule.due(it) && !schedule.predictsConverged(est)) continue;
@@ -404,7 +424,7 @@ private:
   FCLocalParams prm_;
   PetscReal omega_ = 1.0;
   PetscInt seed_ = 0, check_every_ = 0;
-  PetscBool predict_ = PETSC_TRUE;
+  PetscBool predict_ = PETSC_TRUE, simd_ = PETSC_TRUE;
   PetscInt aa_m_ = 5, aa_every_ = 1, aa_stall_ = 100;
   PetscReal aa_safeguard_ = 1.0;
   int order_ = 0;

@@ -53,6 +53,7 @@ std::vector<Config> GeneralConfigs() {
       {"nsgs_projection", "nsgs", {{"nsgs_local", "projection"}}},
       {"nsgs_under", "nsgs", {{"nsgs_omega", "0.8"}}},
       {"nsgs_reverse_check5", "nsgs", {{"nsgs_order", "reverse"}, {"nsgs_check_every", "5"}}},
+      {"nsgs_scalar", "nsgs", {{"nsgs_simd", "0"}}},
       {"pjacobi", "pjacobi", {}},
       {"apgd", "apgd", {}},
       {"admm", "admm", {}},
