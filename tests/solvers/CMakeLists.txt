@@ -5,10 +5,9 @@ set(FC_MATRIX_TABLE ${CMAKE_CURRENT_SOURCE_DIR}/expected.csv)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${FC_MATRIX_TABLE})
 set(FC_CHECK ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_solution.py --delassus-fc $<TARGET_FILE:delassus-fc>)
 
-# Problems generated at test time (not in ${DELASSUS_FCLIB_DIR}): real shear steps of the tiny
-# split-bottom cell, written by the test split_bottom.fc_dump (tools/fc-dump-shear, fixture
-# sb_fc_dumped) into the build tree; their rows need that fixture.
-set(FC_SHEAR_SET_DIR ${CMAKE_BINARY_DIR}/tests/split_bottom/fcdump)
+# Real shear steps of the tiny split-bottom cell, kept beside this file (not in
+# ${DELASSUS_FCLIB_DIR}; expected.csv says how they were dumped and why they are kept).
+set(FC_SHEAR_SET_DIR ${CMAKE_CURRENT_SOURCE_DIR}/shear-steps)
 set(FC_SHEAR_SET_NAMES sb-tiny-shear-1 sb-tiny-shear-2)
 string(REPLACE ";" "," FC_SHEAR_SET_CSV "${FC_SHEAR_SET_NAMES}")
 file(STRINGS ${FC_MATRIX_TABLE} fc_matrix_lines)
@@ -53,9 +52,6 @@ foreach(line IN LISTS fc_matrix_lines)
                         --ranks ${f_ranks} --mpiexec ${MPIEXEC_EXECUTABLE} --rtol ${f_rtol} --max-it ${f_max_it}
                         --expect ${f_expect} "--options=${f_options}" --out ${CMAKE_CURRENT_BINARY_DIR}/matrix
                 LABELS ${label} PROCESSORS ${f_ranks} TIMEOUT 240)
-  if(f_problem IN_LIST FC_SHEAR_SET_NAMES)
-    set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED sb_fc_dumped)
-  endif()
 endforeach()
 
 delassus_test(NAME fc-python-residual

@@ -13,10 +13,10 @@ foreach(t shear gravity restart shadow)
   set_tests_properties(split_bottom.${t} PROPERTIES FIXTURES_REQUIRED sb_prepared)
 endforeach()
 set_tests_properties(split_bottom.shear PROPERTIES FIXTURES_SETUP sb_sheared)
-# tools/fc-dump-shear: two real shear steps of the tiny cell as FCLIB files (rows of the solver
-# matrix, tests/solvers/expected.csv, read them: fixture sb_fc_dumped).
+# tools/fc-dump-shear: two real shear steps of the tiny cell as FCLIB files (the solver matrix's
+# rows read two such steps kept in tests/solvers/shear-steps/).
 delassus_test(NAME split_bottom.fc_dump COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_fc_dump.py LABELS system TIMEOUT 300)
-set_tests_properties(split_bottom.fc_dump PROPERTIES FIXTURES_REQUIRED sb_prepared FIXTURES_SETUP sb_fc_dumped)
+set_tests_properties(split_bottom.fc_dump PROPERTIES FIXTURES_REQUIRED sb_prepared)
 # tools/sb-analyze on the sheared cell (a real run, beside tests/analysis' synthetic files).
 delassus_test(NAME split_bottom.analyze COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_analyze.py
               LABELS system TIMEOUT 240)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """tools/fc-dump-shear on the prepared tiny cell (fixture sb_prepared): pre-shear lambda 0.2, then
-two shear steps 3 apart as FCLIB files sb-tiny-shear-{1,2}.hdf5 (fixture sb_fc_dumped: rows of the
-solver matrix read them). Checks:
+two shear steps 3 apart as FCLIB files sb-tiny-shear-{1,2}.hdf5 (the solver matrix reads two such
+files kept in tests/solvers/shear-steps/, dumped the same way). Checks:
   - problems.csv lists the steps the run dumped, with the run's own /timeseries numbers;
   - each file is the step's problem with its warm start: delassus-fc with the case's solver settings
     from /guesses/1 repeats the run's solve (the same r as the file's /solution, bit for bit; the
