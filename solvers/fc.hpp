@@ -42,6 +42,10 @@ struct FCProblem {
   // ranks touch. The same number of colours on every rank.
   PetscInt colours = 1;
   std::vector<PetscInt> colour;
+  // Optional: the order in which sweeping solvers (nsgs) visit the local rows, a permutation of
+  // 0..n-1 given by the problem's origin (the engine: contacts by height); empty: row order.
+  // Within it, colours still come one after the other.
+  std::vector<PetscInt> order;
   PetscInt nc = 0;  // number of contacts (global)
   std::string name; // where it came from (file name, "step 120"), for messages only
 };

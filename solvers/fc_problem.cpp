@@ -36,6 +36,7 @@ PetscErrorCode FCProblemDestroy(FCProblem *p) {
   PetscCall(VecDestroy(&p->mu));
   p->colours = 1;
   p->colour.clear();
+  p->order.clear();
   p->nc = 0;
   PetscFunctionReturn(PETSC_SUCCESS);
 }

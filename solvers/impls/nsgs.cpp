@@ -308,8 +308,12 @@ protected:
                "%s: %" PetscInt_FMT " colours but %zu row colours for %" PetscInt_FMT " rows", name, ncolours,
                p.colour.size(), n);
     std::vector<PetscInt> cstart(ncolours + 1, 0);
-    order.resize(n);
-    std::iota(order.begin(), order.end(), 0);
+    PetscCheck(p.order.empty() || (PetscInt)p.order.size() == n, PETSC_COMM_SELF, PETSC_ERR_ARG_SIZ,
+               "%s: the problem's sweep order has %zu rows, W %" PetscInt_FMT, name, p.order.size(), n);
+    if (p.order.empty()) {
+      order.resize(n);
+      std::iota(order.begin(), order.end(), 0);
+    } else order = p.order; // natural = the problem's order, reverse its reverse
     if (ncolours > 1) {
       std::stable_sort(order.begin(), order.end(), [&](PetscInt a, PetscInt b) { return p.colour[a] < p.colour[b]; });
       for (PetscInt i = 0; i < n; i++) cstart[p.colour[i] + 1]++;

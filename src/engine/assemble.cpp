@@ -2,6 +2,7 @@
 #include "engine/assemble_blocks.hpp"
 
 #include <algorithm>
+#include <numeric>
 
 namespace delassus {
 
@@ -91,6 +92,20 @@ void ContactJacobian(const World &w, PetscInt k, Jac *Ji, Jac *Jj) {
 // instead of one MatSetValuesBlocked per block row as DESIGN.md says: the sorted block columns
 // of every row are known here, and the per-block search and copy in MatSetValuesBlocked cost
 // more than computing the block. The preallocation (FCProblemCreate) stays exact.
+void ContactSweepOrder(const World &w, Assembly *a) {
+  std::vector<PetscInt> &order = a->fc.order;
+  order.clear();
+  if (a->sweep_order == Assembly::SweepOrder::rows) return;
+  const Contacts &c = w.c;
+  const PetscInt nc = c.size();
+  std::vector<double> z(nc); // body j is always a sphere: x_j - R_j n is the contact point
+  for (PetscInt k = 0; k < nc; k++) z[k] = w.s.x(2, c.j[k]) - w.s.radius(c.j[k]) * c.n(2, k);
+  order.resize(nc);
+  std::iota(order.begin(), order.end(), 0);
+  const bool down = a->sweep_order == Assembly::SweepOrder::top_down;
+  std::stable_sort(order.begin(), order.end(), [&](PetscInt x, PetscInt y) { return down ? z[x] > z[y] : z[x] < z[y]; });
+}
+
 PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points &wfree,
                                double vzfree, Assembly *a) {
   PetscFunctionBeginUser;
@@ -177,6 +192,7 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
   }
 
   PetscCall(AssembleRhs(w, vfree, wfree, vzfree, a));
+  ContactSweepOrder(w, a);
   PetscCall(MatAssemblyBegin(a->fc.W, MAT_FINAL_ASSEMBLY));
   PetscCall(MatAssemblyEnd(a->fc.W, MAT_FINAL_ASSEMBLY));
   if (lowrank) PetscCall(SetPistonLowRank(w, a));

@@ -43,6 +43,9 @@ struct Assembly {
   // Decomposed worlds: colours of nsgs' sweep per slab (FCProblem::colour; 1: all contacts
   // swept between the same two exchanges).
   PetscInt colours = 2;
+  // The order nsgs sweeps the contacts in (FCProblem::order), by the height of the contact
+  // point: the load enters at the piston and a sweep carries it one contact per visit.
+  enum class SweepOrder { rows, top_down, bottom_up } sweep_order = SweepOrder::rows;
   PetscLogEvent ev = 0;
   AssembleWork work;
 };
@@ -57,6 +60,8 @@ PetscErrorCode AssembleProblem(const World &w, const Points &vfree, const Points
 // low-rank term: its coupling costs one reduction of U^T r per product.
 PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &dec, const Points &vfree,
                                          const Points &wfree, double piston_vzfree, Assembly *a);
+// FCProblem::order of the contacts by height of their point, as a->sweep_order asks.
+void ContactSweepOrder(const World &w, Assembly *a);
 // H as MATAIJ (3 nc x ndof) and diag(M^-1) as a Vec over the dofs: for checks and tests.
 PetscErrorCode AssembleH(const World &w, Mat *H, Vec *minv);
 

@@ -167,6 +167,7 @@ PetscErrorCode AssembleProblemDecomposed(const World &w, const Decomposition &de
   PetscCall(FCProblemCreate(comm, nc, wk.nnz.data(), onnz.data(), &a->fc));
   a->fc.colours = colours;
   a->fc.colour = std::move(colour);
+  ContactSweepOrder(w, a);
   a->fc.name = "step " + std::to_string(w.step);
 
   PetscCall(MatSetOption(a->fc.W, MAT_ROW_ORIENTED, PETSC_FALSE)); // blocks column-major

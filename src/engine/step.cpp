@@ -45,6 +45,12 @@ PetscErrorCode Stepper::setUp() {
                                  "On several ranks: nsgs sweeps each slab's halves one after the other, an exchange "
                                  "between (2), or all its contacts between two exchanges (1)",
                                  "AssembleProblemDecomposed", asm_.colours, &asm_.colours, nullptr, 1, 2));
+  const char *orders[] = {"rows", "top_down", "bottom_up"};
+  PetscInt so = (PetscInt)asm_.sweep_order;
+  PetscCall(PetscOptionsEList("-sweep_order",
+                              "Order of nsgs' sweep: the contacts' rows, or by the height of the contact point",
+                              "ContactSweepOrder", orders, 3, orders[so], &so, nullptr));
+  asm_.sweep_order = (Assembly::SweepOrder)so;
   PetscOptionsEnd();
   PetscFunctionReturn(PETSC_SUCCESS);
 }
