@@ -293,7 +293,7 @@ protected:
     std::vector<PetscScalar> s;
     PetscCall(FCLowRankRowsGet(p, &lr));
     NSGSRanks ranks; // under MPI: the exchange, and the sweep's operator Ad + the split
-    if (Ao) PetscCall(ranks.setUp(p, Ad, Ao, colmap, split_, &lr, &Ad));
+    if (Ao) PetscCall(ranks.setUp(p, Ad, Ao, colmap, split_, simd_ && NSGSHaveAVX2(), &lr, &Ad));
     PetscCall(FCLocalBlocksFromProblem(p, local_, opt.c_str(), &blocks, Ao ? Ad : nullptr, ranks.lowRankSplit()));
     if (lr.k) {
       s.resize(lr.k);
@@ -363,7 +363,7 @@ protected:
       for (PetscInt col = 0; col < ncolours; col++) {
         d.order = order.data() + cstart[col], d.norder = cstart[col + 1] - cstart[col];
         if (rng) std::shuffle(order.begin() + cstart[col], order.begin() + cstart[col + 1], *rng);
-        if (Ao) PetscCall(ranks.coupling(r, qa, d.order, d.norder, cbase.data()));
+        if (Ao) PetscCall(ranks.coupling(r, qa, d.order, d.norder, col, cbase.data()));
         PetscCall(PetscLogEventBegin(FC_NSGS_Sweep, 0, 0, 0, 0));
         PetscCall(VecGetArray(r, &ra));
         if (d.k) PetscCall(lowRankProduct(lr, ra, ranks.lowRankSplit(), d.s));

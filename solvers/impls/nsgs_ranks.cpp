@@ -10,9 +10,38 @@ namespace {
 
 PetscLogEvent FC_NSGS_Exchange = 0;
 
-inline void AddBlock(const PetscScalar *B, const PetscScalar *rb, PetscReal sign, PetscReal c[3]) {
-  for (int i = 0; i < 3; i++) c[i] += sign * (B[i] * rb[0] + B[3 + i] * rb[1] + B[6 + i] * rb[2]);
+// cbase_i = q_i + B_i r_ghost - E_i r for rows[0..n), with the sweep's block-row product (Row,
+// nsgs_rows.hpp; kd = k1 skips no block). A scalar loop of c[i] += sign * (...) through a c[]
+// whose address escaped cost ~65 instructions a block (callgrind, small cell on 2 ranks: 0.40M
+// per sweep and rank, 45% of the rank's sweep); the row kernel takes ~14.
+template <class Row>
+__attribute__((always_inline)) inline void CouplingWith(const FCBlockCSR &B, const FCBlockCSR &E, bool has_e,
+                                                        const PetscScalar *q, const PetscScalar *ga,
+                                                        const PetscScalar *ra, const PetscInt *rows, PetscInt n,
+                                                        PetscScalar *cbase) {
+  for (PetscInt e = 0; e < n; e++) {
+    const PetscInt i = rows[e];
+    PetscReal c[3] = {q[3 * i], q[3 * i + 1], q[3 * i + 2]};
+    if (B.M && B.ia[i + 1] > B.ia[i]) Row::add(B.ja, B.a, B.ia[i], B.ia[i + 1], B.ia[i + 1], ga, c);
+    if (has_e && E.ia[i + 1] > E.ia[i]) {
+      PetscReal m[3] = {0, 0, 0};
+      Row::add(E.ja, E.a, E.ia[i], E.ia[i + 1], E.ia[i + 1], ra, m);
+      c[0] -= m[0], c[1] -= m[1], c[2] -= m[2];
+    }
+    cbase[3 * i] = c[0], cbase[3 * i + 1] = c[1], cbase[3 * i + 2] = c[2];
+  }
 }
+void CouplingScalar(const FCBlockCSR &B, const FCBlockCSR &E, bool has_e, const PetscScalar *q, const PetscScalar *ga,
+                    const PetscScalar *ra, const PetscInt *rows, PetscInt n, PetscScalar *cbase) {
+  CouplingWith<NSGSRowScalar>(B, E, has_e, q, ga, ra, rows, n, cbase);
+}
+#ifdef DELASSUS_NSGS_AVX2
+DELASSUS_AVX2 void CouplingAVX2(const FCBlockCSR &B, const FCBlockCSR &E, bool has_e, const PetscScalar *q,
+                                const PetscScalar *ga, const PetscScalar *ra, const PetscInt *rows, PetscInt n,
+                                PetscScalar *cbase) {
+  CouplingWith<NSGSRowAVX2>(B, E, has_e, q, ga, ra, rows, n, cbase);
+}
+#endif
 
 PetscInt CountCoupledRows(const FCBlockCSR &A) {
   PetscInt n = 0;
@@ -23,22 +52,44 @@ PetscInt CountCoupledRows(const FCBlockCSR &A) {
 } // namespace
 
 PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscInt *colmap, NSGSSplit split,
-                                FCLowRankRows *lr, Mat *sweep) {
+                                bool avx2, FCLowRankRows *lr, Mat *sweep) {
   const char *name = p.name.c_str();
   const MPI_Comm comm = PetscObjectComm((PetscObject)p.W);
   PetscInt m, nb;
-  IS is;
   PetscFunctionBeginUser;
   if (!FC_NSGS_Exchange) PetscCall(PetscLogEventRegister("FCNSGSExchange", MAT_CLASSID, &FC_NSGS_Exchange));
   PetscCall(reset());
+  avx2_ = avx2;
   PetscCall(MatGetLocalSize(Ao, &m, &nb));
   n_ = m / 3;
   const PetscInt nghost = nb / 3;
-  PetscCall(ISCreateBlock(PETSC_COMM_SELF, 3, nghost, colmap, PETSC_COPY_VALUES, &is));
   PetscCall(VecCreateSeq(PETSC_COMM_SELF, 3 * nghost, &lvec_));
-  PetscCall(VecScatterCreate(p.q, is, lvec_, nullptr, &ghosts_));
-  PetscCall(ISDestroy(&is));
   if (nghost) PetscCall(FCBlockCSRGet(Ao, name, &B_));
+  // A scatter per colour, of the ghost columns its rows read: a half-sweep reads no other, so
+  // the exchange before it sends no other (the values are the same, the sweep bit-identical).
+  // The colour count is the same on every rank (fc.hpp), so every rank creates as many.
+  const PetscInt ncol = p.colours > 1 && (PetscInt)p.colour.size() == n_ ? p.colours : 1;
+  std::vector<PetscInt> from, to, sent(ncol, 0);
+  std::vector<char> used(nghost);
+  for (PetscInt col = 0; col < ncol; col++) {
+    std::fill(used.begin(), used.end(), ncol == 1);
+    if (ncol > 1 && B_.M)
+      for (PetscInt i = 0; i < B_.n; i++)
+        if (p.colour[i] == col)
+          for (PetscInt k = B_.ia[i]; k < B_.ia[i + 1]; k++) used[B_.ja[k]] = 1;
+    from.clear(), to.clear();
+    for (PetscInt g = 0; g < nghost; g++)
+      if (used[g]) from.push_back(colmap[g]), to.push_back(g);
+    sent[col] = (PetscInt)to.size();
+    IS isf, ist;
+    VecScatter sc;
+    PetscCall(ISCreateBlock(PETSC_COMM_SELF, 3, (PetscInt)from.size(), from.data(), PETSC_COPY_VALUES, &isf));
+    PetscCall(ISCreateBlock(PETSC_COMM_SELF, 3, (PetscInt)to.size(), to.data(), PETSC_COPY_VALUES, &ist));
+    PetscCall(VecScatterCreate(p.q, isf, lvec_, ist, &sc));
+    PetscCall(ISDestroy(&isf));
+    PetscCall(ISDestroy(&ist));
+    ghosts_.push_back(sc);
+  }
   *sweep = Ad;
   if (split == NSGSSplit::all && p.Esplit) {
     PetscCall(MatDuplicate(Ad, MAT_COPY_VALUES, &sweep_));
@@ -47,9 +98,11 @@ PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscI
     *sweep = sweep_;
   }
   PetscCall(PetscInfo(p.W, "%s: nsgs across ranks: %" PetscInt_FMT " own contacts, %" PetscInt_FMT
-                         " other ranks' contacts coupled (exchanged every sweep), %" PetscInt_FMT " rows coupled to them, %"
+                         " other ranks' contacts coupled (%" PetscInt_FMT " of them exchanged before colour 0, %" PetscInt_FMT
+                         " before the last of %" PetscInt_FMT "), %" PetscInt_FMT " rows coupled to them, %"
                          PetscInt_FMT " rows with a split body\n",
-                      name, n_, nghost, B_.M ? CountCoupledRows(B_) : 0, E_.M ? CountCoupledRows(E_) : 0));
+                      name, n_, nghost, sent[0], sent[ncol - 1], ncol, B_.M ? CountCoupledRows(B_) : 0,
+                      E_.M ? CountCoupledRows(E_) : 0));
   if (split != NSGSSplit::none && lr->k) {
     PetscMPIInt has = !lr->contact.empty(), nr;
     PetscCallMPI(MPI_Allreduce(&has, &nr, 1, MPI_INT, MPI_SUM, comm));
@@ -59,23 +112,22 @@ PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscI
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-PetscErrorCode NSGSRanks::coupling(Vec r, const PetscScalar *q, const PetscInt *rows, PetscInt n, PetscScalar *cbase) {
+PetscErrorCode NSGSRanks::coupling(Vec r, const PetscScalar *q, const PetscInt *rows, PetscInt n, PetscInt colour,
+                                   PetscScalar *cbase) {
   const PetscScalar *ga, *ra;
   PetscFunctionBeginUser;
   PetscCall(PetscLogEventBegin(FC_NSGS_Exchange, 0, 0, 0, 0));
-  PetscCall(VecScatterBegin(ghosts_, r, lvec_, INSERT_VALUES, SCATTER_FORWARD));
-  PetscCall(VecScatterEnd(ghosts_, r, lvec_, INSERT_VALUES, SCATTER_FORWARD));
+  VecScatter sc = ghosts_[ghosts_.size() > 1 ? colour : 0];
+  PetscCall(VecScatterBegin(sc, r, lvec_, INSERT_VALUES, SCATTER_FORWARD));
+  PetscCall(VecScatterEnd(sc, r, lvec_, INSERT_VALUES, SCATTER_FORWARD));
   PetscCall(VecGetArrayRead(lvec_, &ga));
   PetscCall(VecGetArrayRead(r, &ra));
-  for (PetscInt e = 0; e < n; e++) {
-    const PetscInt i = rows[e];
-    PetscReal c[3] = {q[3 * i], q[3 * i + 1], q[3 * i + 2]};
-    if (B_.M)
-      for (PetscInt k = B_.ia[i]; k < B_.ia[i + 1]; k++) AddBlock(B_.a + 9 * k, ga + 3 * B_.ja[k], 1, c);
-    if (E_.M)
-      for (PetscInt k = E_.ia[i]; k < E_.ia[i + 1]; k++) AddBlock(E_.a + 9 * k, ra + 3 * E_.ja[k], -1, c);
-    std::copy(c, c + 3, cbase + 3 * i);
-  }
+  const bool has_e = E_.M && E_.ia[E_.n] > 0;
+#ifdef DELASSUS_NSGS_AVX2
+  if (avx2_) CouplingAVX2(B_, E_, has_e, q, ga, ra, rows, n, cbase);
+  else
+#endif
+    CouplingScalar(B_, E_, has_e, q, ga, ra, rows, n, cbase);
   PetscCall(VecRestoreArrayRead(r, &ra));
   PetscCall(VecRestoreArrayRead(lvec_, &ga));
   PetscCall(PetscLogEventEnd(FC_NSGS_Exchange, 0, 0, 0, 0));
@@ -86,7 +138,8 @@ PetscErrorCode NSGSRanks::reset() {
   PetscFunctionBeginUser;
   PetscCall(FCBlockCSRRestore(&B_));
   PetscCall(FCBlockCSRRestore(&E_));
-  PetscCall(VecScatterDestroy(&ghosts_));
+  for (VecScatter &sc : ghosts_) PetscCall(VecScatterDestroy(&sc));
+  ghosts_.clear();
   PetscCall(VecDestroy(&lvec_));
   PetscCall(MatDestroy(&sweep_));
   n_ = 0;

@@ -14,6 +14,7 @@
 
 #include "solvers/fc.hpp"
 #include "solvers/fc_lowrank.hpp"
+#include "solvers/impls/nsgs_rows.hpp"
 #include "solvers/local/fc_local.hpp"
 
 #include <vector>
@@ -29,21 +30,25 @@ public:
   // From W's diagonal part Ad and off-diagonal part Ao (colmap: its global block columns).
   // *sweep: the operator the rank sweeps on (Ad + Esplit, or Ad itself; borrowed); lr's C is
   // scaled by the piston's split.
-  PetscErrorCode setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscInt *colmap, NSGSSplit split,
+  // avx2: the coupling's block-row products with NSGSRowAVX2 (the sweep's -fc_nsgs_simd choice).
+  PetscErrorCode setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscInt *colmap, NSGSSplit split, bool avx2,
                        FCLowRankRows *lr, Mat *sweep);
   PetscReal lowRankSplit() const { return lrsplit_; }
-  // cbase = q + B r_ghost - E r for the rank's contacts rows[0..n) (B: W's off-diagonal part).
-  // Collective.
-  PetscErrorCode coupling(Vec r, const PetscScalar *q, const PetscInt *rows, PetscInt n, PetscScalar *cbase);
+  // cbase = q + B r_ghost - E r for the rank's contacts rows[0..n), all of colour `colour`
+  // (B: W's off-diagonal part). Only the ghosts that rows of this colour read are exchanged (a
+  // scatter per colour: with the engine's colours, about half of them). Collective.
+  PetscErrorCode coupling(Vec r, const PetscScalar *q, const PetscInt *rows, PetscInt n, PetscInt colour,
+                          PetscScalar *cbase);
   PetscErrorCode reset();
 
 private:
   PetscInt n_ = 0;
   FCBlockCSR B_, E_;
   Vec lvec_ = nullptr;
-  VecScatter ghosts_ = nullptr;
+  std::vector<VecScatter> ghosts_; // per colour (one when the problem has none): the ghosts its rows read
   Mat sweep_ = nullptr; // Ad + Esplit (owned), or nullptr
   PetscReal lrsplit_ = 1;
+  bool avx2_ = false;
 };
 
 } // namespace delassus
