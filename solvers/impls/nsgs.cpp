@@ -292,8 +292,9 @@ protected:
     FCLowRankRows lr;
     std::vector<PetscScalar> s;
     PetscCall(FCLowRankRowsGet(p, &lr));
+    const bool avx2 = simd_ && NSGSHaveAVX2();
     NSGSRanks ranks; // under MPI: the exchange, and the sweep's operator Ad + the split
-    if (Ao) PetscCall(ranks.setUp(p, Ad, Ao, colmap, split_, simd_ && NSGSHaveAVX2(), &lr, &Ad));
+    if (Ao) PetscCall(ranks.setUp(p, Ad, Ao, colmap, split_, avx2, &lr, &Ad));
     PetscCall(FCLocalBlocksFromProblem(p, local_, opt.c_str(), &blocks, Ao ? Ad : nullptr, ranks.lowRankSplit()));
     if (lr.k) {
       s.resize(lr.k);
@@ -339,7 +340,6 @@ protected:
     d.mu = mua;
     FCReason reason = FCReason::iterating;
     const bool predict = predict_ && !check_every_ && !monitor_;
-    const bool avx2 = simd_ && NSGSHaveAVX2();
     CheckSchedule schedule(check_every_, monitor_, predict, rtol_, atol_, max_it_);
     PetscInt it = 0, failed = 0;
     if (max_it_ == 0) { // no sweep at all: just the test of the given r

@@ -6,6 +6,7 @@
 // than the first converged sweep (a test every sweep finds it) and no later than the adaptive
 // schedule alone, with the same r.
 #include "engine/assemble.hpp"
+#include "cold_solve.hpp"
 #include "engine/detect.hpp"
 #include "packing.hpp"
 #include "rel_diff.hpp"
@@ -21,6 +22,8 @@
 using namespace delassus;
 using delassus::coretest::MakePacking;
 using delassus::coretest::RelDiff;
+using delassus::coretest::Solved;
+using delassus::coretest::SolveCold;
 
 namespace {
 
@@ -50,30 +53,14 @@ World LoadedColumns() {
   return w;
 }
 
-struct Solved {
-  Vec r = nullptr, u = nullptr;
-  FCResult res;
-  ~Solved() { VecDestroy(&r), VecDestroy(&u); }
-};
-
 // nsgs from r = 0 at the relative tolerance rtol (Siconos' residual) or the absolute atol,
 // Anderson depth m, further nsgs options (name without the prefix, value).
 PetscErrorCode Solve(const FCProblem &p, PetscInt m, double rtol, Solved *out, double atol = 0,
                      const std::vector<std::pair<std::string, std::string>> &more = {}) {
-  std::unique_ptr<FCSolver> s;
   std::vector<std::pair<std::string, std::string>> opts = {{"nsgs_anderson_m", std::to_string(m)},
                                                            {"residual", "siconos"}};
   opts.insert(opts.end(), more.begin(), more.end());
-  PetscFunctionBeginUser;
-  for (const auto &[k, v] : opts) PetscCall(PetscOptionsSetValue(nullptr, ("-anderson_test_" + k).c_str(), v.c_str()));
-  PetscCall(FCSolverCreate(PETSC_COMM_SELF, "nsgs", &s));
-  PetscCall(s->setFromOptions("anderson_test_"));
-  for (const auto &kv : opts) PetscCall(PetscOptionsClearValue(nullptr, ("-anderson_test_" + kv.first).c_str()));
-  s->setTolerances(rtol, atol, 50000);
-  s->setWarmStart(false);
-  PetscCall(MatCreateVecs(FCProblemSparse(p), &out->r, &out->u));
-  PetscCall(s->solve(p, out->r, out->u, &out->res));
-  PetscFunctionReturn(PETSC_SUCCESS);
+  return SolveCold(p, "nsgs", "anderson_test_", rtol, atol, 50000, out, opts);
 }
 
 void ExpectSameSolution(const FCProblem &p, double rtol, double agree, const char *what) {

@@ -1,6 +1,7 @@
 // The piston as a low-rank term of W (W = Ws + U C U^T, MATLRC): the same operator as the
 // piston's dense block assembled into W, and every solver gives the same r with either form.
 #include "engine/assemble.hpp"
+#include "cold_solve.hpp"
 #include "engine/detect.hpp"
 #include "packing.hpp"
 #include "rel_diff.hpp"
@@ -13,6 +14,7 @@
 using namespace delassus;
 using delassus::coretest::MakePacking;
 using delassus::coretest::RelDiff;
+using delassus::coretest::Solved;
 
 namespace {
 
@@ -42,21 +44,8 @@ PetscErrorCode Assemble(const World &w, PetscInt min_contacts, Assembly *a) {
   PetscFunctionReturn(PETSC_SUCCESS);
 }
 
-struct Solved {
-  Vec r = nullptr, u = nullptr;
-  FCResult res;
-};
-
 PetscErrorCode Solve(const FCProblem &p, const std::string &type, double rtol, Solved *out) {
-  std::unique_ptr<FCSolver> s;
-  PetscFunctionBeginUser;
-  PetscCall(FCSolverCreate(PETSC_COMM_SELF, type.c_str(), &s));
-  PetscCall(s->setFromOptions("lowrank_test_"));
-  s->setTolerances(rtol, 0, 20000);
-  s->setWarmStart(false);
-  PetscCall(MatCreateVecs(FCProblemSparse(p), &out->r, &out->u));
-  PetscCall(s->solve(p, out->r, out->u, &out->res));
-  PetscFunctionReturn(PETSC_SUCCESS);
+  return delassus::coretest::SolveCold(p, type, "lowrank_test_", rtol, 0, 20000, out);
 }
 
 } // namespace
@@ -127,7 +116,6 @@ TEST(LowRank, EverySolverGivesTheSameImpulses) {
     if (c.type == "nsgs") {
       EXPECT_EQ(a.res.iterations, b.res.iterations) << "the same sweeps";
     }
-    VecDestroy(&a.r), VecDestroy(&a.u), VecDestroy(&b.r), VecDestroy(&b.u);
   }
   FCProblemDestroy(&dense.fc), FCProblemDestroy(&lowrank.fc);
 }

@@ -2,6 +2,7 @@
 // by the height of their point, and nsgs visits them in that order (its reverse with
 // -fc_nsgs_order reverse) to the same converged impulses.
 #include "engine/assemble.hpp"
+#include "cold_solve.hpp"
 #include "engine/detect.hpp"
 #include "packing.hpp"
 #include "rel_diff.hpp"
@@ -15,6 +16,8 @@
 using namespace delassus;
 using delassus::coretest::MakePacking;
 using delassus::coretest::RelDiff;
+using delassus::coretest::Solved;
+using delassus::coretest::SolveCold;
 
 namespace {
 
@@ -33,20 +36,6 @@ World Packing() {
 }
 
 double PointZ(const World &w, PetscInt k) { return w.s.x(2, w.c.j[k]) - w.s.radius(w.c.j[k]) * w.c.n(2, k); }
-
-PetscErrorCode SolveNSGS(const FCProblem &p, const char *prefix, Vec *r, FCResult *res) {
-  std::unique_ptr<FCSolver> s;
-  Vec u;
-  PetscFunctionBeginUser;
-  PetscCall(FCSolverCreate(PETSC_COMM_SELF, "nsgs", &s));
-  PetscCall(s->setFromOptions(prefix));
-  s->setTolerances(1e-10, 0, 20000);
-  s->setWarmStart(false);
-  PetscCall(MatCreateVecs(FCProblemSparse(p), r, &u));
-  PetscCall(s->solve(p, *r, u, res));
-  PetscCall(VecDestroy(&u));
-  PetscFunctionReturn(PETSC_SUCCESS);
-}
 
 } // namespace
 
@@ -79,30 +68,27 @@ TEST(SweepOrder, NSGSFollowsTheProblemsOrder) {
   Assembly a;
   ASSERT_EQ(AssembleProblem(w, w.s.v, w.s.w, -0.1, &a), 0);
   const PetscInt nc = w.c.size();
-  Vec r_rows, r_rev, r_given, r_height;
-  FCResult res_rows, res_rev, res_given, res_height;
-  ASSERT_EQ(SolveNSGS(a.fc, "order_rows_", &r_rows, &res_rows), 0);
-  ASSERT_EQ(PetscOptionsSetValue(nullptr, "-order_rev_nsgs_order", "reverse"), 0);
-  ASSERT_EQ(SolveNSGS(a.fc, "order_rev_", &r_rev, &res_rev), 0);
+  Solved rows, rev, given, height;
+  ASSERT_EQ(SolveCold(a.fc, "nsgs", "order_rows_", 1e-10, 0, 20000, &rows), 0);
+  ASSERT_EQ(SolveCold(a.fc, "nsgs", "order_rev_", 1e-10, 0, 20000, &rev, {{"nsgs_order", "reverse"}}), 0);
   // The rows reversed as the problem's order: the same arithmetic as -nsgs_order reverse.
   a.fc.order.resize(nc);
   std::iota(a.fc.order.rbegin(), a.fc.order.rend(), 0);
-  ASSERT_EQ(SolveNSGS(a.fc, "order_given_", &r_given, &res_given), 0);
-  EXPECT_EQ(res_given.iterations, res_rev.iterations);
-  EXPECT_EQ(RelDiff(r_given, r_rev), 0) << "bit for bit";
-  EXPECT_GT(RelDiff(r_rows, r_rev), 0) << "the two orders must differ for the check above to mean anything ("
-                                        << res_rows.iterations << ", " << res_rev.iterations << " sweeps)";
+  ASSERT_EQ(SolveCold(a.fc, "nsgs", "order_given_", 1e-10, 0, 20000, &given), 0);
+  EXPECT_EQ(given.res.iterations, rev.res.iterations);
+  EXPECT_EQ(RelDiff(given.r, rev.r), 0) << "bit for bit";
+  EXPECT_GT(RelDiff(rows.r, rev.r), 0) << "the two orders must differ for the check above to mean anything ("
+                                       << rows.res.iterations << ", " << rev.res.iterations << " sweeps)";
   // By height: converged to the same impulses as in row order (the closed contacts make r unique here).
   Assembly b;
   b.sweep_order = Assembly::SweepOrder::top_down;
   ASSERT_EQ(AssembleProblem(w, w.s.v, w.s.w, -0.1, &b), 0);
-  ASSERT_EQ(SolveNSGS(b.fc, "order_height_", &r_height, &res_height), 0);
-  for (const FCResult *res : {&res_rows, &res_rev, &res_given, &res_height}) EXPECT_TRUE(FCReasonConverged(res->reason));
+  ASSERT_EQ(SolveCold(b.fc, "nsgs", "order_height_", 1e-10, 0, 20000, &height), 0);
+  for (const Solved *o : {&rows, &rev, &given, &height}) EXPECT_TRUE(FCReasonConverged(o->res.reason));
   PetscReal nr;
-  ASSERT_EQ(VecNorm(r_rows, NORM_2, &nr), 0);
+  ASSERT_EQ(VecNorm(rows.r, NORM_2, &nr), 0);
   EXPECT_GT(nr, 0);
-  EXPECT_LT(RelDiff(r_height, r_rows), 1e-7);
-  EXPECT_NE(res_height.iterations, 0);
-  VecDestroy(&r_rows), VecDestroy(&r_rev), VecDestroy(&r_given), VecDestroy(&r_height);
+  EXPECT_LT(RelDiff(height.r, rows.r), 1e-7);
+  EXPECT_NE(height.res.iterations, 0);
   FCProblemDestroy(&a.fc), FCProblemDestroy(&b.fc);
 }
