@@ -20,10 +20,7 @@
 #include <vector>
 
 using namespace delassus;
-using delassus::coretest::MakePacking;
-using delassus::coretest::RelDiff;
-using delassus::coretest::Solved;
-using delassus::coretest::SolveCold;
+using namespace delassus::coretest;
 
 namespace {
 

@@ -12,9 +12,7 @@
 #include <string>
 
 using namespace delassus;
-using delassus::coretest::MakePacking;
-using delassus::coretest::RelDiff;
-using delassus::coretest::Solved;
+using namespace delassus::coretest;
 
 namespace {
 

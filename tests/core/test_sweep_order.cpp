@@ -14,10 +14,7 @@
 #include <string>
 
 using namespace delassus;
-using delassus::coretest::MakePacking;
-using delassus::coretest::RelDiff;
-using delassus::coretest::Solved;
-using delassus::coretest::SolveCold;
+using namespace delassus::coretest;
 
 namespace {
 

@@ -3,7 +3,6 @@
 the -fc_json lines (last lines, one per solve, all keys), -fc_write_solution with {name},
 -fc_history_file, -fc_evaluate_only, and clear errors (one line "delassus-fc: error: ...") for
 missing/unreadable/wrong files and unused options. Malformed FCLIB files are made here with h5py."""
-import argparse
 import csv
 import os
 import shutil
@@ -38,14 +37,6 @@ def copy_problem(src, dst, edit):
     os.chmod(dst, 0o644)
     with h5py.File(dst, "r+") as f:
         edit(f)
-
-
-def options():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--delassus-fc", required=True)
-    ap.add_argument("--fclib-dir", required=True)
-    ap.add_argument("--out", required=True)
-    return ap
 
 
 def command_line(a):
@@ -144,4 +135,4 @@ class DelassusFcCommandLine(harness.TestCase):
 
 
 if __name__ == "__main__":
-    harness.main(options())
+    harness.main(harness.paths_parser("--delassus-fc", "--fclib-dir", "--out"))

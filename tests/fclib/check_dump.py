@@ -14,7 +14,6 @@ then checks with numpy, independently of the C++ code:
   general (W is singular: 3 rows per contact outnumber the grains' 6 dofs), so step 15 is
   one where it is well determined (measured 1e-6).
 """
-import argparse
 import os
 import shutil
 import subprocess
@@ -28,15 +27,6 @@ from harness import fail
 
 RTOL = 1e-8
 STEP = 15
-
-
-def options():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--delassus", required=True)
-    ap.add_argument("--delassus-fc", required=True)
-    ap.add_argument("--case", required=True)
-    ap.add_argument("--out", required=True)
-    return ap
 
 
 def dump_and_resolve(args):
@@ -114,4 +104,4 @@ class DumpAndResolve(harness.TestCase):
 
 
 if __name__ == "__main__":
-    harness.main(options())
+    harness.main(harness.paths_parser("--delassus", "--delassus-fc", "--case", "--out"))

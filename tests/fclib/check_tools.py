@@ -3,7 +3,6 @@
 fc-history (PNG from runs, from -fc_history_file CSVs and from -fc_monitor logs), on a few
 small FCLIB files with nsgs; numbers cross-checked against a direct delassus-fc run, the
 Siconos README and a hand-computed performance profile."""
-import argparse
 import csv
 import os
 import re
@@ -36,15 +35,6 @@ def markdown_rows(text, section):
     lines = text.split(f"### {section}")[1].split("###")[0].strip().splitlines()
     rows = [[c.strip() for c in l.strip().strip("|").split("|")] for l in lines if l.startswith("|")]
     return rows[0], rows[2:]
-
-
-def options():
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--delassus-fc", required=True)
-    ap.add_argument("--fclib-dir", required=True)
-    ap.add_argument("--tools", required=True)
-    ap.add_argument("--out", required=True)
-    return ap
 
 
 def study_tools(a):
@@ -127,4 +117,4 @@ class StudyTools(harness.TestCase):
 
 
 if __name__ == "__main__":
-    harness.main(options())
+    harness.main(harness.paths_parser("--delassus-fc", "--fclib-dir", "--tools", "--out"))

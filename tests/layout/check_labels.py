@@ -1,7 +1,9 @@
 #!/usr/bin/python3
 """The labels unit, system, matrix and mpi partition the CTest suite: every test carries exactly
 one of them (the delassus_test() helper refuses others, this also covers discovered GoogleTest
-cases), so `ctest -L unit`, `-L system`, `-L matrix` and `-L mpi` together run each test once."""
+cases), so `ctest -L unit`, `-L system`, `-L matrix` and `-L mpi` together run each test once.
+What ctest selects is checked too: it adds the fixture set-ups a selected test requires, so a test
+of one label that needs another label's fixture would run that one twice."""
 import argparse
 import collections
 import json
@@ -12,9 +14,10 @@ import harness
 LABELS = ("unit", "system", "matrix", "mpi")
 
 
-def suite(ctest, build):
-    """(name, labels) of every test of the configured suite, from ctest's own listing."""
-    p = subprocess.run([ctest, "-N", "--show-only=json-v1"], cwd=build, capture_output=True, text=True, timeout=600)
+def suite(ctest, build, *select):
+    """(name, labels) of every test of the configured suite (or of what `select` picks, e.g.
+    "-L", "^mpi$"), from ctest's own listing."""
+    p = subprocess.run([ctest, "-N", "--show-only=json-v1", *select], cwd=build, capture_output=True, text=True, timeout=600)
     if p.returncode:
         harness.fail(f"{ctest} -N --show-only=json-v1 in {build} exited with {p.returncode}:\n{p.stderr[-2000:]}")
     tests = json.loads(p.stdout)["tests"]
@@ -32,6 +35,10 @@ class Labels(harness.TestCase):
         self.assertEqual(wrong, [], "tests without exactly one of " + "/".join(LABELS))
         self.assertEqual(sum(count.values()), len(tests))
         self.assertTrue(all(count[l] for l in LABELS), f"a label selects nothing: {dict(count)}")
+        for l in LABELS:
+            picked = suite(self.args.ctest, self.args.build, "-L", f"^{l}$")
+            other = [f"{n}: {ls}" for n, ls in picked if l not in ls]
+            self.assertEqual(other, [], f"ctest -L {l} also runs (fixtures of its tests)")
 
 
 if __name__ == "__main__":

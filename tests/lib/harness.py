@@ -34,13 +34,19 @@ def fail(msg):
     _running.fail(msg)
 
 
+def paths_parser(*required):
+    """The options CTest passes a test script: each name (e.g. "--delassus-fc") a required path."""
+    ap = argparse.ArgumentParser()
+    for name in required:
+        ap.add_argument(name, required=True)
+    return ap
+
+
 def mpi_parser(*required):
     """The options CTest passes to a test of a program under mpiexec: --ranks, --mpiexec,
     --delassus, --out, and the scripts' own required paths (e.g. "--fail-fast")."""
-    ap = argparse.ArgumentParser()
+    ap = paths_parser("--mpiexec", "--delassus", "--out", *required)
     ap.add_argument("--ranks", type=int, required=True)
-    for name in ("--mpiexec", "--delassus", "--out") + required:
-        ap.add_argument(name, required=True)
     return ap
 
 

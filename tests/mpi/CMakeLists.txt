@@ -21,4 +21,3 @@ mpi_script_test(restart check_restart 300)
 # nsgs across ranks on three shear steps of the prepared tiny split-bottom cell: the one-rank
 # solution, in at most 1.5x its sweeps.
 mpi_script_test(nsgs check_nsgs 300)
-set_tests_properties(mpi.nsgs.n2 mpi.nsgs.n3 PROPERTIES FIXTURES_REQUIRED sb_prepared)

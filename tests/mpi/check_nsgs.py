@@ -23,21 +23,21 @@ import harness
 from harness import check
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "split_bottom"))
-from sbtest import PREP, TINY, timeseries  # noqa: E402
+from sbtest import PREP_OPTS, TINY, run, timeseries  # noqa: E402
 
 ap = harness.mpi_parser()
 STEPS = 10
 SAME = 3  # steps over which the N-rank run must follow the one-rank run to the tolerance
-OPTS = ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-sb_stop_after", "preshear",
+OPTS = ["-options_file_yaml", TINY, "-sb_stop_after", "preshear",
         "-sb_preshear_lambda", "0.067", "-fc_type", "nsgs", "-fc_max_it", "20000", "-output_dir", "out"]  # 10 steps of lambda 0.0067
 
 
-def shear(where, ranks):
+def shear(where, ranks, prep):
     a = harness.TestCase.args
     shutil.rmtree(where, ignore_errors=True)
     os.makedirs(where)
     mpi = [a.mpiexec, "-q", "-n", str(ranks)] if ranks > 1 else []
-    p = subprocess.run(mpi + [a.delassus, *OPTS], cwd=where, capture_output=True, text=True, timeout=600)
+    p = subprocess.run(mpi + [a.delassus, *OPTS, "-checkpoint_restart", f"{prep}/ckpt"], cwd=where, capture_output=True, text=True, timeout=600)
     if p.returncode != 0:
         harness.fail("delassus failed (%d) in %s:\n%s" % (p.returncode, where, p.stderr + p.stdout))
     ts = timeseries(f"{where}/out/run.h5")
@@ -49,8 +49,13 @@ def shear(where, ranks):
 class NSGSAcrossRanks(harness.TestCase):
     def test_nsgs(self):
         a = self.args
-        one = shear(f"{a.out}/one", 1)
-        many = shear(f"{a.out}/many", a.ranks)
+        # The tiny cell prepared here, as split_bottom.prepare does (the same state, ~3 s): a
+        # fixture of that system test would put it into `ctest -L mpi`.
+        prep = f"{a.out}/prep"
+        shutil.rmtree(prep, ignore_errors=True)
+        run(prep, PREP_OPTS)
+        one = shear(f"{a.out}/one", 1, prep)
+        many = shear(f"{a.out}/many", a.ranks, prep)
         n = a.ranks
         check(np.all(many["fc_reason"] <= 3) and np.all(one["fc_reason"] <= 3),
               f"every step converged on 1 and {n} ranks (reasons {one['fc_reason']}, {many['fc_reason']})")
