@@ -148,7 +148,7 @@ CASES = [
      ["option -world_dt fast", "case.yaml:8", "not a number"], case_file(SPHERE + "world:\n  dt: fast\n")),
     # Values out of range.
     ("negative grain count", "delassus", ["-options_file_yaml", DEFAULT, "-sb_n", "-5"],
-     ["-sb_n must be positive, got -5"], None),
+     ["-sb_n must be positive (or 0: from -sb_height), got -5"], None),
     ("negative filling height", "delassus", ["-options_file_yaml", DEFAULT, "-sb_height", "-0.01"],
      ["-sb_height must be positive"], None),
     ("solver with no iterations", "delassus", ["-options_file_yaml", COLLISION, "-fc_max_it", "0"],

@@ -66,3 +66,29 @@ TEST(SplitBottomCell, MeanGrainVolume) {
   SBParams p; // radii uniform on [0.8, 1] mm: <r^3> = (1 - 0.8^4) / (4 * 0.2) mm^3
   EXPECT_NEAR(p.meanGrainVolume(), 4.0 / 3.0 * M_PI * (1 - 0.4096) / 0.8 * 1e-9, 1e-22);
 }
+
+// -sb_n 0 means "from -sb_height" (its help says so): a run can give a height over a case file
+// that names a grain count (sb-reproduce's ref-height runs on the ref case), and gets the N the
+// height asks for; -sb_n 0 without a height is refused.
+TEST(SplitBottomCell, GrainCountZeroTakesItFromTheHeight) {
+  const auto count = [](bool height, SBParams *p) {
+    PetscCall(PetscOptionsSetValue(nullptr, "-sb_n", "0"));
+    if (height) PetscCall(PetscOptionsSetValue(nullptr, "-sb_height", "0.008"));
+    PetscCall(PetscOptionsSetValue(nullptr, "-sb_lx", "0.08"));
+    PetscCall(PetscOptionsSetValue(nullptr, "-sb_ly", "0.025"));
+    PetscErrorCode ierr = SBParamsFromOptions(p);
+    if (!ierr) {
+      PetscCall(PetscPushErrorHandler(PetscReturnErrorHandler, nullptr));
+      ierr = SBParamsComplete(p, Vec3::Zero());
+      PetscCall(PetscPopErrorHandler());
+    }
+    for (const char *o : {"-sb_n", "-sb_height", "-sb_lx", "-sb_ly"}) PetscCall(PetscOptionsClearValue(nullptr, o));
+    return ierr;
+  };
+  SBParams p;
+  ASSERT_EQ(count(true, &p), 0);
+  EXPECT_EQ(p.n, std::lround(p.phi_estimate * 0.08 * 0.025 * 0.008 / p.meanGrainVolume()));
+  EXPECT_GT(p.n, 3000);
+  SBParams q;
+  EXPECT_NE(count(false, &q), 0);
+}

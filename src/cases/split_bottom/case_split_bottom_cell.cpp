@@ -149,8 +149,9 @@ PetscErrorCode SBCellCheck(SBParams *p) {
   PetscCheck(p->lx > 4 * p->r_max && p->ly >= 2 * p->wallRMax(), PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_lx (%g m) must exceed 4 R_max and -sb_ly (%g m) at least one glued grain diameter", p->lx, p->ly);
   PetscCheck(p->density > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE, "-sb_density must be positive");
-  PetscCheck(!p->n_set || p->n > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
-             "-sb_n must be positive, got %" PetscInt_FMT, p->n);
+  PetscCheck(!p->n_set || p->n >= 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
+             "-sb_n must be positive (or 0: from -sb_height), got %" PetscInt_FMT, p->n);
+  if (p->n_set && p->n == 0) p->n_set = PETSC_FALSE; // -sb_n 0 -sb_height H overrides a case file's n
   PetscCheck(!p->height_set || p->height > 0, PETSC_COMM_WORLD, PETSC_ERR_ARG_OUTOFRANGE,
              "-sb_height must be positive, got %g m", p->height);
   PetscCheck(!(p->n_set && p->height_set), PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP, "give -sb_n or -sb_height, not both");
