@@ -28,3 +28,5 @@ set_tests_properties(split_bottom.lammps PROPERTIES FIXTURES_REQUIRED "sb_prepar
 delassus_test(NAME split_bottom.provenance COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_provenance.py
               LABELS system TIMEOUT 120)
 set_tests_properties(split_bottom.provenance PROPERTIES FIXTURES_REQUIRED sb_sheared)
+# tools/sb-reproduce: every run of every set starts (one step each, from a fresh cell).
+delassus_test(NAME split_bottom.reproduce COMMAND ${DELASSUS_PYTHON} ${sb_dir}/sb_reproduce.py LABELS system TIMEOUT 600)

@@ -1,0 +1,86 @@
+#!/usr/bin/python3
+"""tools/sb-reproduce's runs start: every command line of every set (--dry-run) is run for one
+step from the gas (a restart's checkpoint replaced by a fresh cell), so a misspelt or refused
+option (the unused-option check, the case's own checks) fails here, not hours into a queue.
+Their cells are the ones the docs say: the robustness cells keep the reference system's grains
+per footprint area (the same filling height), the W_top(H) cells have N in proportion to H on the
+reference footprint, the second seeds differ from the first, runs that share a directory are one run."""
+import os
+import re
+import shlex
+import shutil
+import subprocess
+
+import harness
+from harness import check
+from sbtest import BIN, DELASSUS, SRC
+
+SETS = ["small", "small-gravity", "height", "height-gravity", "dt", "ref", "ref-gravity", "ref-s2",
+        "ref-gravity-s2", "ref-height", "ref-height-gravity", "robust", "solver-path", "ranks"]
+WORK = os.path.join(BIN, "tests", "split_bottom", "reproduce")
+CELL = re.compile(r"split_bottom: (\d+) grains, \d+ glued, lx ([\d.e-]+) ly ([\d.e-]+) m")
+
+
+def dry_run():
+    p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--dry-run", "--build", BIN,
+                        "--out", os.path.join(WORK, "out"), *SETS], capture_output=True, text=True, timeout=60)
+    if p.returncode:
+        harness.fail(f"sb-reproduce --dry-run exited {p.returncode}:\n{p.stderr}")
+    return [shlex.split(l) for l in p.stdout.splitlines() if l.strip()]
+
+
+def one_step(argv, where):
+    """The run's options on a fresh cell for one step in `where`: (N, lx, ly) of its cell."""
+    exe = argv.index(DELASSUS)  # after a launcher (mpiexec ...): run on one rank here
+    opts, k = [], exe + 1
+    while k < len(argv):
+        if argv[k] == "-checkpoint_restart":
+            k += 2
+            continue
+        if argv[k] in ("-output_dir", "-checkpoint_dir"):
+            opts += [argv[k], os.path.join(where, argv[k][1:])]
+            k += 2
+            continue
+        opts.append(argv[k])
+        k += 1
+    p = subprocess.run([DELASSUS, *opts, "-run_steps", "1", "-run_progress_seconds", "0"], capture_output=True,
+                       text=True, timeout=120)
+    check(p.returncode == 0, f"{shlex.join(argv[exe + 1:])}\n  exits {p.returncode}: {p.stderr.strip()[-500:]}")
+    m = CELL.search(p.stdout + p.stderr)
+    return (int(m.group(1)), float(m.group(2)), float(m.group(3))) if m else None
+
+
+class Reproduce(harness.TestCase):
+    def test_every_run_starts(self):
+        shutil.rmtree(WORK, ignore_errors=True)
+        runs = dry_run()
+        check(len(runs) >= 40, f"{len(runs)} runs listed")
+        by_dir = {}
+        for a in runs:  # sets share a preparation (ranks and solver-path, robust and ref): the same run
+            by_dir.setdefault(a[a.index("-output_dir") + 1], []).append(a)
+        for d, cmds in by_dir.items():
+            check(all(c == cmds[0] for c in cmds), f"the runs into {d} are one run: {[shlex.join(c) for c in cmds]}")
+        cells = {}
+        for i, (d, cmds) in enumerate(by_dir.items()):
+            cells[os.path.relpath(d, os.path.join(WORK, "out"))] = one_step(cmds[0], os.path.join(WORK, f"{i:02d}"))
+        print("\n".join(f"{n}: N {c[0]}, {c[1] * 1e3:g} x {c[2] * 1e3:g} R_max" for n, c in cells.items() if c))
+        ref = cells["ref-prep"]
+        per_area = ref[0] / (ref[1] * ref[2])
+        for name in ("robust/lx40-prep", "robust/lx120-prep", "robust/ly12.5-prep", "robust/ly50-prep"):
+            n, lx, ly = cells[name]
+            check(abs(n / (lx * ly) / per_area - 1) < 1e-9, f"{name}: N {n} on {lx} x {ly} m keeps the ref's "
+                  f"{ref[0]} grains on {ref[1]} x {ref[2]} m (the same filling height)")
+        for g in ("ref-height", "ref-height-gravity"):
+            hs = {float(m.group(1)): cells[n][0] for n in cells if (m := re.fullmatch(rf"{g}/H([\d.]+)-s1", n))}
+            check(sorted(hs) == [8, 15, 25.6, 32, 40], f"{g}: heights {sorted(hs)}")
+            for H, n in hs.items():
+                check(abs(n / hs[25.6] / (H / 25.6) - 1) < 2e-3, f"{g} H {H}: N {n} in proportion to H "
+                      f"(H 25.6: {hs[25.6]})")
+                check(cells[f"{g}/H{H:g}-s2"][0] == n, f"{g} H {H}: seed 2 has the same N")
+                check(cells[f"{g}/H{H:g}-s2"][1:] == (0.08, 0.025), f"{g} H {H}: on the reference footprint")
+        seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
+        check(seeds == {"2"}, f"ref-s2 runs prepared from seed 2 (got {seeds})")
+
+
+if __name__ == "__main__":
+    harness.main()
