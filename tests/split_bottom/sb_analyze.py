@@ -4,7 +4,8 @@ synthetic file. Its numbers against the run file read independently here: the ce
 and load from /fields' attributes, every window used with its lambda range, the packing fraction
 of the coarse mass field against the simulator's own (/timeseries/packing_fraction, a geometric
 count) and its total against the grains', sigma_zz against the piston pressure, W_top within the
-cell, and the commit and solver of the runs that made it in the report."""
+cell, the cost (steps, seconds, sweeps) summed from the per-step records, and the commit and
+solver of the runs that made it in the report."""
 import json
 import math
 import os
@@ -38,6 +39,8 @@ class AnalyzeShearedCell(harness.TestCase):
             ts = f["timeseries"]
             shear = ts["stage"][:] >= 3
             phi = float(ts["packing_fraction"][:][shear].mean())
+            sec, sweeps, reason = ts["seconds_total"][:], ts["fc_iterations"][:], ts["fc_reason"][:]
+            lam_end = float(ts["lambda"][:][shear].max())
         par, R = r["parameters"], a["r_max"]
         check(math.isclose(par["lx"], a["lx"] / R) and math.isclose(par["ly"], a["ly"] / R),
               f"cell {par['lx']} x {par['ly']} R_max = /fields lx, ly over r_max")
@@ -70,6 +73,18 @@ class AnalyzeShearedCell(harness.TestCase):
         tol = max(0.1, 3 * sz["rel_std"] / math.sqrt(n))
         check(abs(s / a["pressure"] - 1) < tol, f"sigma_zz in the central columns {s:.1f} Pa vs the piston's "
               f"{a['pressure']} Pa within {100 * tol:.0f}% (rows' scatter {100 * sz['rel_std']:.0f}%, {n} rows)")
+        # The cost: the steps of each stage and their recorded seconds, summed here.
+        c = r["cost"]
+        check(c["shear_steps"] == shear.sum() and c["prepare_steps"] == (~shear).sum(),
+              f"cost: {c['prepare_steps']} preparation + {c['shear_steps']} shear steps")
+        check(math.isclose(c["shear_seconds"], sec[shear].sum()) and math.isclose(c["prepare_seconds"], sec[~shear].sum())
+              and math.isclose(c["seconds_per_lambda"], sec[shear].sum() / lam_end),
+              f"cost: {c['shear_seconds']:.3g} s of shear = the steps' seconds, {c['seconds_per_lambda']:.3g} s per unit lambda")
+        check(math.isclose(c["sweeps_per_step_mean"], sweeps[shear].mean()) and c["sweeps_per_step_max"] == sweeps[shear].max()
+              and c["shear_steps_unconverged"] == (reason[shear] > 3).sum(),
+              f"cost: {c['sweeps_per_step_mean']:.4g} sweeps per shear step (max {c['sweeps_per_step_max']}), "
+              f"{c['shear_steps_unconverged']} unconverged")
+        check("Cost (wall seconds" in open(os.path.join(out, "report.md")).read(), "report.md states the cost")
         wt = r["top"]["W_top"]
         check(0 < wt < par["lx"] / 2, f"W_top {wt:.3f} R_max inside the half cell")
         with open(os.path.join(out, "report.md")) as f:

@@ -54,6 +54,32 @@ def _timeseries_summary(run, lam0, lam1):
     return out
 
 
+SHEAR_STAGE = 3     # /timeseries/stage: 1 compress, 2 settle, 3 preshear, 4 measure
+CONVERGED_MAX = 3   # /timeseries/fc_reason: 1-3 converged (rtol, atol, nothing to solve)
+
+
+def run_cost(run):
+    """What the run took, from its per-step records: steps and wall seconds of the preparation
+    and of the shear (all runs and restarts the file holds), sweeps per shear step, steps that
+    ended unconverged (at -fc_max_it), and wall seconds per unit lambda. On one rank wall = CPU."""
+    ts = run.timeseries
+    if not all(k in ts for k in ("stage", "seconds_total", "fc_iterations", "fc_reason", "lambda")):
+        return None
+    stage, sec = ts["stage"], ts["seconds_total"]
+    shear = stage >= SHEAR_STAGE
+    out = dict(prepare_steps=int((~shear).sum()), prepare_seconds=float(sec[~shear].sum()),
+               shear_steps=int(shear.sum()), shear_seconds=float(sec[shear].sum()))
+    if shear.any():
+        lam = float(ts["lambda"][shear].max())
+        it = ts["fc_iterations"][shear]
+        out.update(shear_lambda=lam, seconds_per_lambda=out["shear_seconds"] / lam if lam > 0 else None,
+                   sweeps_per_step_mean=float(it.mean()), sweeps_per_step_max=int(it.max()),
+                   shear_steps_unconverged=int((ts["fc_reason"][shear] > CONVERGED_MAX).sum()),
+                   solve_fraction=float(ts["seconds_solve"][shear].sum() / out["shear_seconds"])
+                   if "seconds_solve" in ts and out["shear_seconds"] > 0 else None)
+    return out
+
+
 def analyze_window(run, win, opts):
     H = win.H if np.isfinite(win.H) and win.H > 0 else run.H
     prof = fit.profile_fits(run.x, run.z, win, opts)
@@ -109,6 +135,7 @@ def analyze_run(run, opts):
         windows_used=[w.name for w in run.windows],
         lambda_range=[merged.lambda_begin, merged.lambda_end],
         timeseries=_timeseries_summary(run, merged.lambda_begin, merged.lambda_end),
+        cost=run_cost(run),
         top=top,
         xc=dict(max_abs_dev_from_lx_half=xc_dev,
                 mean_dev=(float(np.mean(prof["xc"][ok] - 0.5 * run.lx)) if ok.any() else None)),

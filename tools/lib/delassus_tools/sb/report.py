@@ -93,6 +93,13 @@ def _run_section(num, figs):
         ["grid nx × nz", f"{p['nx']} × {p['nz']}"], ["dx, dz [R_max]", f"{_fmt(p['dx'])}, {_fmt(p['dz'])}"],
     ] + [[f"/fields attribute {k} (SI, as stored)", v] for k, v in num["file_attributes"].items()]
       + [[f"timeseries: {k}", v] for k, v in num["timeseries"].items()]), ""]
+    c = num.get("cost")
+    if c:
+        L += [f"Cost (wall seconds; on one rank also CPU): preparation {c['prepare_steps']} steps, "
+              f"{_fmt(c['prepare_seconds'], 4)} s; shear {c['shear_steps']} steps, {_fmt(c['shear_seconds'], 4)} s"
+              + (f" to λ = {_fmt(c['shear_lambda'], 4)}: {_fmt(c['seconds_per_lambda'], 3)} s per unit λ, "
+                 f"{_fmt(c['sweeps_per_step_mean'], 4)} sweeps per step (max {c['sweeps_per_step_max']}), "
+                 f"{c['shear_steps_unconverged']} steps unconverged" if "shear_lambda" in c else "") + ".", ""]
     rows = []
     if t:
         rows += [
