@@ -160,8 +160,9 @@ def analyze_series(results, h_match):
     for r in results:
         t = r["top"]
         if t and t.get("W_top"):
-            pts.append(dict(label=r["label"], H=r["parameters"]["H"], W_top=t["W_top"],
-                            W_top_err=t["W_top_err"] or 0.0, gravity=r["parameters"]["gravity"]))
+            par = r["parameters"]
+            pts.append(dict(label=r["label"], H=par["H"], W_top=t["W_top"], W_top_err=t["W_top_err"] or 0.0,
+                            gravity=par["gravity"], lx=par["lx"], ly=par["ly"], v_shear=par["v_shear_m_per_s"]))
     out = dict(points=pts, fits={})
     for grav, name in ((False, "no_gravity"), (True, "gravity")):
         grp = [p for p in pts if p["gravity"] == grav]

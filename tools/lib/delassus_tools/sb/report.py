@@ -197,9 +197,9 @@ def _run_section(num, figs):
 
 def _series_section(series, figs):
     L = ["## Several runs: W_top against H", "",
-         _table(["run", "gravity", "H [R_max]", "W_top [R_max]"],
-                [[p["label"], p["gravity"], p["H"], _pm(p["W_top"], p["W_top_err"])]
-                 for p in series["points"]]), ""]
+         _table(["run", "gravity", "L_x × L_y [R_max]", "v_shear [m/s]", "H [R_max]", "W_top [R_max]"],
+                [[p["label"], p["gravity"], f"{_fmt(p.get('lx'))} × {_fmt(p.get('ly'))}", p.get("v_shear"), p["H"],
+                  _pm(p["W_top"], p["W_top_err"])] for p in series["points"]]), ""]
     rows = []
     for name, f in series["fits"].items():
         rows.append([name.replace("_", " "),
