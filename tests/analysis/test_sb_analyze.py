@@ -282,6 +282,42 @@ class Series(unittest.TestCase):
         self.assertLess(abs(top["qc_rms"] / want - 1), 0.1, (top["qc_rms"], want))
 
 
+class Robust(unittest.TestCase):
+    """The robustness set (the paper's Fig. 10): W_top 6.0 at H 25.6 on cells of L_x 40, 80, 120
+    and L_y 12.5, 25, 50; each cell's dimensions and W_top recovered, the W_top-against-L_x, L_y
+    figure made (Series checks a set that varies only H has none)."""
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        d = cls.tmp.name
+        cls.cells = [(80.0, 25.0), (40.0, 25.0), (120.0, 25.0), (80.0, 12.5), (80.0, 50.0)]
+        files = []
+        for i, (lx, ly) in enumerate(cls.cells):
+            files.append(os.path.join(d, f"lx{lx:g}_ly{ly:g}.h5"))
+            sb_synthetic.write_run(files[-1], lx=lx, ly=ly, xc=lx / 2 + 0.3, W_top=6.0, n_windows=2, seed=50 + i)
+        cls.out = os.path.join(d, "out")
+        analyze(*files, "-o", cls.out, "--figures", "series")
+        cls.res = results(cls.out)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_cells_and_widths(self):
+        pts = self.res["series"]["points"]
+        self.assertEqual([(p["lx"], p["ly"]) for p in pts], self.cells)
+        for p in pts:
+            self.assertAlmostEqual(p["W_top"], 6.0, delta=0.1, msg=p["label"])
+        with open(os.path.join(self.out, "report.md")) as f:
+            self.assertIn("| 120 × 25 |", f.read())
+
+    def test_robustness_figure(self):
+        name = self.res["figures"]["series"].get("W_top against L_x, L_y, v_shear")
+        self.assertEqual(name, "series_robust.png")
+        self.assertGreater(os.path.getsize(os.path.join(self.out, "figures", name)), 10000)
+
+
 class Transient(unittest.TestCase):
     """Three runs windowed from the start of shear whose W_top relaxes as 6 + 2 exp(-lambda/7.7)."""
 

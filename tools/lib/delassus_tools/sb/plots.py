@@ -327,6 +327,38 @@ def fig_series_wtop(series, outdir):
     return os.path.basename(_save(fig, outdir, "series_wtop_H.png"))
 
 
+ROBUST_AXES = (("lx", r"$L_x$ [$R_\mathrm{max}$]", "system width (cf. the paper's Fig. 10a)"),
+               ("ly", r"$L_y$ [$R_\mathrm{max}$]", "system length"),
+               ("v_shear", r"$v_\mathrm{shear}$ [m/s]", "shear velocity"))
+
+
+def fig_series_robust(series, outdir):
+    """W_top against each parameter the runs vary at (nearly) one filling height: L_x, L_y,
+    v_shear (the paper's robustness checks, Fig. 10). None when the runs vary none of them."""
+    pts = series["points"]
+    axes = [a for a in ROBUST_AXES if len({p.get(a[0]) for p in pts}) > 1]
+    if not axes:
+        return None
+    fig, axs = plt.subplots(1, len(axes), figsize=(3.3 * len(axes), 3.3), constrained_layout=True, squeeze=False)
+    for ax, (key, label, title) in zip(axs[0], axes):
+        others = [k for k, _, _ in ROBUST_AXES if k != key]
+        # the runs that differ from the most common setting of the other parameters only in `key`
+        base = max(({tuple(p.get(k) for k in others) for p in pts}),
+                   key=lambda b: sum(tuple(p.get(k) for k in others) == b for p in pts))
+        sel = sorted((p for p in pts if tuple(p.get(k) for k in others) == base), key=lambda p: p[key])
+        for grav, mk in ((False, "o"), (True, "s")):
+            g = [p for p in sel if p["gravity"] == grav]
+            if g:
+                ax.errorbar([p[key] for p in g], [p["W_top"] for p in g], yerr=[p["W_top_err"] for p in g], fmt=mk + "-",
+                            color="C1" if grav else "C0", label="with gravity" if grav else "no gravity")
+                for p in g:
+                    ax.annotate(f"H {p['H']:.1f}", (p[key], p["W_top"]), fontsize=6, xytext=(3, 3),
+                                textcoords="offset points")
+        ax.set_ylim(0, 1.3 * max(p["W_top"] + p["W_top_err"] for p in sel))
+        _decorate(ax, label, r"$W_\mathrm{top}$ [$R_\mathrm{max}$]", title, "lower right")
+    return os.path.basename(_save(fig, outdir, "series_robust.png"))
+
+
 def fig_transient(transient, outdir):
     fig, ax = plt.subplots(figsize=(5.5, 4.0))
     for name, col in (("no_gravity", "C0"), ("gravity", "C1")):
