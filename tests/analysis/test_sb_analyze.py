@@ -359,6 +359,18 @@ class Transient(unittest.TestCase):
         self.assertAlmostEqual(f["amplitude"], 2.0, delta=0.15)
         self.assertLess(abs(f["length"] / 7.7 - 1), 0.08, f)
 
+    def test_lambda_min_keeps_the_stationary_windows(self):
+        # 16 windows of 2.5 from lambda 0: --lambda-min 20 keeps window_8.. (begin 20, 22.5, ...),
+        # whose W_top is the relaxed 6 + 2 exp(-lambda/7.7) < 6.15; too high a bound is refused.
+        out = os.path.join(self.tmp.name, "out_lmin")
+        analyze(os.path.join(self.tmp.name, "run0.h5"), "--lambda-min", "20", "-o", out, "--figures", "none")
+        r = results(out)["runs"][0]
+        self.assertEqual(r["windows_used"], [f"window_{k}" for k in range(8, 16)])
+        self.assertAlmostEqual(r["lambda_range"][0], 20.0)
+        self.assertLess(abs(r["top"]["W_top"] - 6.05), 0.1)
+        p = analyze(os.path.join(self.tmp.name, "run0.h5"), "--lambda-min", "50", "-o", out, expect=2)
+        self.assertIn("no selected window begins at lambda >= 50", p.stderr)
+
     def test_no_transient_without_early_windows(self):
         p = os.path.join(self.tmp.name, "late.h5")
         sb_synthetic.write_run(p, n_windows=6, seed=60)      # windows from lambda 100

@@ -144,8 +144,10 @@ def read_provenance(f):
     return out
 
 
-def load_run(path, label=None, windows="all", allow_incomplete=False):
-    """Reads one run file; raises SBInputError naming the file and what is missing."""
+def load_run(path, label=None, windows="all", allow_incomplete=False, lambda_min=None):
+    """Reads one run file; raises SBInputError naming the file and what is missing.
+    lambda_min: of the selected windows only those that begin at lambda >= it (runs with other
+    window schemes analysed over the same stationary part)."""
     import h5py
     if not os.path.exists(path):
         raise SBInputError(f"{path}: no such file")
@@ -176,6 +178,13 @@ def load_run(path, label=None, windows="all", allow_incomplete=False):
             raise SBInputError(f"{path}: /fields has no window_<k> groups (no measurement window "
                                f"was completed)")
         names = select_windows(names, windows)
+        if lambda_min is not None:
+            begins = {n: float(fg[n].attrs.get("lambda_begin", np.nan)) for n in names}
+            kept = [n for n in names if begins[n] >= lambda_min - 1e-6]
+            if not kept:
+                raise SBInputError(f"{path}: no selected window begins at lambda >= {lambda_min:g} (--lambda-min; "
+                                   f"{len(begins)} begin at {min(begins.values()):.4g} to {max(begins.values()):.4g})")
+            names = kept
         a = {k: float(fg.attrs[k]) for k in REQUIRED_ATTRS}
         r, vs = a["r_max"], a["v_shear"]
         if not (r > 0 and vs > 0 and a["lx"] > 0 and a["H"] > 0):
