@@ -91,7 +91,11 @@ PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscI
     ghosts_.push_back(sc);
   }
   *sweep = Ad;
-  if (split == NSGSSplit::all && p.Esplit) {
+  // With two colours per slab Esplit is mostly empty (a body is split only when contacts of one
+  // colour on several ranks touch it): then the sweep reads Ad itself, no copy with E added.
+  MatInfo einfo{};
+  if (split == NSGSSplit::all && p.Esplit) PetscCall(MatGetInfo(p.Esplit, MAT_GLOBAL_SUM, &einfo));
+  if (split == NSGSSplit::all && p.Esplit && einfo.nz_used > 0) {
     PetscCall(MatDuplicate(Ad, MAT_COPY_VALUES, &sweep_));
     PetscCall(MatAXPY(sweep_, 1.0, p.Esplit, SUBSET_NONZERO_PATTERN));
     PetscCall(FCBlockCSRGet(p.Esplit, name, &E_));
