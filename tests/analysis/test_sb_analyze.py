@@ -359,6 +359,24 @@ class Transient(unittest.TestCase):
         self.assertAlmostEqual(f["amplitude"], 2.0, delta=0.15)
         self.assertLess(abs(f["length"] / 7.7 - 1), 0.08, f)
 
+    def test_two_runs_that_agree_by_chance_do_not_pin_the_fit(self):
+        # Two runs, W_top = 6 + 2 exp(-lambda/7.7) + noise 0.5 per window, except that at one late
+        # window both read 4.0 (to 1e-4): weighted by that window's own spread, the fit went
+        # through it; with the spread pooled over the windows it recovers the law.
+        from delassus_tools.sb import analysis
+        rng = np.random.default_rng(7)
+        lam = np.arange(56) * 2.5
+        runs = []
+        for i in range(2):
+            W = 6.0 + 2.0 * np.exp(-(lam + 1.25) / 7.7) + rng.normal(0, 0.5, lam.size)
+            W[40] = 4.0 + 1e-4 * i
+            runs.append(dict(parameters=dict(gravity=False), label=f"r{i}",
+                             windows=[dict(lambda_begin=float(a), lambda_end=float(a + 2.5), W_top=float(w),
+                                           W_top_err=0.1) for a, w in zip(lam, W)]))
+        f = analysis.analyze_transient(runs)["no_gravity"]["fit"]
+        self.assertAlmostEqual(f["W_inf"], 6.0, delta=0.2, msg=f)
+        self.assertLess(abs(f["length"] / 7.7 - 1), 0.5, f)
+
     def test_lambda_min_keeps_the_stationary_windows(self):
         # 16 windows of 2.5 from lambda 0: --lambda-min 20 keeps window_8.. (begin 20, 22.5, ...),
         # whose W_top is the relaxed 6 + 2 exp(-lambda/7.7) < 6.15; too high a bound is refused.

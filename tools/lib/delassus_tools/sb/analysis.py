@@ -188,16 +188,23 @@ def analyze_transient(results):
         if not grp:
             continue
         n = min(len(r["windows"]) for r in grp)
-        pts = []
+        pts, var = [], []
         for k in range(n):
             ws = [r["windows"][k] for r in grp if r["windows"][k]["W_top"] is not None]
             if not ws:
                 continue
             W = np.array([w["W_top"] for w in ws])
-            err = (float(np.std(W, ddof=1) / math.sqrt(len(W))) if len(W) > 1
-                   else float(ws[0]["W_top_err"] or math.nan))
+            if len(W) > 1:
+                var.append(float(np.var(W, ddof=1)))
             pts.append(dict(lambda_mid=float(np.mean([0.5 * (w["lambda_begin"] + w["lambda_end"]) for w in ws])),
-                            W_top=float(W.mean()), W_top_err=err, runs=len(W)))
+                            W_top=float(W.mean()), W_top_err=float(ws[0]["W_top_err"] or math.nan), runs=len(W)))
+        # The error of a window's ensemble mean from the spread between runs pooled over all windows:
+        # of two or three runs a window's own spread is itself noise (two runs that agree by chance
+        # would pin the fit to that window). One run: its windows' fit errors.
+        if var:
+            s = math.sqrt(float(np.mean(var)))
+            for p in pts:
+                p["W_top_err"] = s / math.sqrt(p["runs"])
         f = fit.relaxation([p["lambda_mid"] for p in pts], [p["W_top"] for p in pts],
                            [p["W_top_err"] for p in pts])
         out[name] = dict(runs=[r["label"] for r in grp], points=pts, fit=f,
