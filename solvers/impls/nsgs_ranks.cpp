@@ -93,13 +93,15 @@ PetscErrorCode NSGSRanks::setUp(const FCProblem &p, Mat Ad, Mat Ao, const PetscI
   *sweep = Ad;
   // With two colours per slab Esplit is mostly empty (a body is split only when contacts of one
   // colour on several ranks touch it): then the sweep reads Ad itself, no copy with E added.
-  MatInfo einfo{};
-  if (split == NSGSSplit::all && p.Esplit) PetscCall(MatGetInfo(p.Esplit, MAT_GLOBAL_SUM, &einfo));
-  if (split == NSGSSplit::all && p.Esplit && einfo.nz_used > 0) {
-    PetscCall(MatDuplicate(Ad, MAT_COPY_VALUES, &sweep_));
-    PetscCall(MatAXPY(sweep_, 1.0, p.Esplit, SUBSET_NONZERO_PATTERN));
-    PetscCall(FCBlockCSRGet(p.Esplit, name, &E_));
-    *sweep = sweep_;
+  if (split == NSGSSplit::all && p.Esplit) {
+    MatInfo einfo;
+    PetscCall(MatGetInfo(p.Esplit, MAT_GLOBAL_SUM, &einfo));
+    if (einfo.nz_used > 0) {
+      PetscCall(MatDuplicate(Ad, MAT_COPY_VALUES, &sweep_));
+      PetscCall(MatAXPY(sweep_, 1.0, p.Esplit, SUBSET_NONZERO_PATTERN));
+      PetscCall(FCBlockCSRGet(p.Esplit, name, &E_));
+      *sweep = sweep_;
+    }
   }
   PetscCall(PetscInfo(p.W, "%s: nsgs across ranks: %" PetscInt_FMT " own contacts, %" PetscInt_FMT
                          " other ranks' contacts coupled (%" PetscInt_FMT " of them exchanged before colour 0, %" PetscInt_FMT
