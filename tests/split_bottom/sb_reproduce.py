@@ -72,10 +72,11 @@ class Reproduce(harness.TestCase):
                   f"{ref[0]} grains on {ref[1]} x {ref[2]} m (the same filling height)")
         for g in ("ref-height", "ref-height-gravity"):
             hs = {float(m.group(1)): cells[n][0] for n in cells if (m := re.fullmatch(rf"{g}/H([\d.]+)-s1", n))}
-            check(sorted(hs) == [8, 15, 25.6, 32, 40], f"{g}: heights {sorted(hs)}")
+            # the ref runs (H 24.1) are the series' middle height
+            check(sorted(hs) == [8, 15, 32, 40], f"{g}: heights {sorted(hs)}")
             for H, n in hs.items():
-                check(abs(n / hs[25.6] / (H / 25.6) - 1) < 2e-3, f"{g} H {H}: N {n} in proportion to H "
-                      f"(H 25.6: {hs[25.6]})")
+                check(abs(n / hs[40] / (H / 40) - 1) < 2e-3, f"{g} H {H}: N {n} in proportion to H "
+                      f"(H 40: {hs[40]})")
                 check(cells[f"{g}/H{H:g}-s2"][0] == n, f"{g} H {H}: seed 2 has the same N")
                 check(cells[f"{g}/H{H:g}-s2"][1:] == (0.08, 0.025), f"{g} H {H}: on the reference footprint")
         seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
