@@ -397,6 +397,44 @@ class Transient(unittest.TestCase):
         self.assertIsNone(results(out)["transient"])
 
 
+class PowerLawShape(unittest.TestCase):
+    """Is W_top(H) a power law at all: local slopes between neighbouring heights and the curvature
+    of log W against log H, on two seeds per height that differ by a known factor."""
+
+    HEIGHTS = (8.0, 15.0, 24.0, 32.0, 40.0)
+    D = 0.02   # the seeds' log W at each height: m - D and m + D
+
+    def series(self, law):
+        from delassus_tools.sb import fit
+        H = [h for h in self.HEIGHTS for _ in (0, 1)]
+        W = [law(h) * math.exp(self.D if k % 2 else -self.D) for k, h in enumerate(H)]
+        return fit.power_law(H, W)
+
+    def test_power_law_has_one_slope_and_no_curvature(self):
+        f = self.series(lambda h: 0.6 * h ** (2 / 3))
+        for s, (lo, hi) in zip(f["local_slopes"], zip(self.HEIGHTS, self.HEIGHTS[1:])):
+            self.assertAlmostEqual(s["H_lo"], lo, places=9)
+            self.assertAlmostEqual(s["slope"], 2 / 3, places=9)
+            # two runs at m -+ D: variance 2 D^2 each height, so sqrt(2 D^2 / 2 * 2) / d log H
+            self.assertAlmostEqual(s["slope_err"], math.sqrt(2) * self.D / math.log(hi / lo), places=9)
+            self.assertEqual(s["runs"], [2, 2])
+        c = f["curvature"]
+        self.assertAlmostEqual(c["c"], 0.0, places=9)
+        self.assertLess(c["c_bootstrap_range"][0], 0.0)
+        self.assertGreater(c["c_bootstrap_range"][1], 0.0)
+
+    def test_curved_law_drifts_and_shows_its_curvature(self):
+        x0 = math.log(20.0)
+        f = self.series(lambda h: 0.6 * h ** (2 / 3) * math.exp(0.3 * (math.log(h) - x0) ** 2))
+        # d log W / d log H = 2/3 + 0.6 (x - x0): the secant slope between two heights is its value
+        # at their mid-point in log H, exactly (the law is quadratic in log H)
+        for s in f["local_slopes"]:
+            xm = 0.5 * (math.log(s["H_lo"]) + math.log(s["H_hi"]))
+            self.assertAlmostEqual(s["slope"], 2 / 3 + 0.6 * (xm - x0), places=9)
+        self.assertAlmostEqual(f["curvature"]["c"], 0.3, places=9)
+        self.assertGreater(f["curvature"]["c_bootstrap_range"][0], 0.0)
+
+
 class Report(unittest.TestCase):
     """report.md's fixed-slope columns read each fit's own numbers by name (they came from the
     last fit of the loop, so a fit with its alternatives in another order got the wrong ones)."""

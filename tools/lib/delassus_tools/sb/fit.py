@@ -396,7 +396,8 @@ def power_law(H, W):
     With 3 points or more also: a bootstrap of the slope over the runs (resampled with
     replacement; the error bar is half the 16-84 % range, which the few heights of a series make
     honest where the regression's standard error is not), the rms log residual of the free fit
-    and of fits with the slope fixed at the alternatives (does a power law fit, and which)."""
+    and of fits with the slope fixed at the alternatives (does a power law fit, and which), the
+    local slopes between neighbouring heights and the curvature of log W against log H."""
     lh, lw = np.log(np.asarray(H, float)), np.log(np.asarray(W, float))
     if len(lh) < 2 or np.ptp(lh) < math.log(MIN_H_SPAN):
         return None
@@ -422,7 +423,61 @@ def power_law(H, W):
                 slope_bootstrap_range=[float(lo), float(hi)],
                 rms_log_residual=f["rms_residual"],
                 log_residuals=[float(r) for r in lw - f["intercept"] - f["slope"] * lh],
-                fixed_slopes=alts)
+                fixed_slopes=alts, local_slopes=local_slopes(lh, lw),
+                curvature=log_curvature(lh, lw, rng))
+
+
+HEIGHT_GROUP = 1.1  # runs within this factor in H (seeds of one height) are one height
+
+
+def _height_groups(lh):
+    """Indices of the runs per height, heights ascending."""
+    order = np.argsort(lh)
+    groups = [[order[0]]]
+    for i in order[1:]:
+        if lh[i] - lh[groups[-1][0]] < math.log(HEIGHT_GROUP):
+            groups[-1].append(i)
+        else:
+            groups.append([i])
+    return groups
+
+
+def local_slopes(lh, lw):
+    """d log W / d log H between neighbouring heights, from each height's mean log W: a power law
+    has one slope at every H, a curved W_top(H) a drifting one. The error is the seed spread
+    (the std of a height's runs over sqrt(their number), pooled over the heights with two runs or
+    more); nan when no height has two."""
+    groups = _height_groups(lh)
+    m = [float(np.mean(lw[g])) for g in groups]
+    x = [float(np.mean(lh[g])) for g in groups]
+    var = [float(np.var(lw[g], ddof=1)) for g in groups if len(g) > 1]
+    s2 = float(np.mean(var)) if var else math.nan
+    out = []
+    for k in range(len(groups) - 1):
+        dx = x[k + 1] - x[k]
+        err = math.sqrt(s2 / len(groups[k]) + s2 / len(groups[k + 1])) / dx
+        out.append(dict(H_lo=math.exp(x[k]), H_hi=math.exp(x[k + 1]), slope=(m[k + 1] - m[k]) / dx,
+                        slope_err=err, runs=[len(groups[k]), len(groups[k + 1])]))
+    return out
+
+
+def log_curvature(lh, lw, rng):
+    """log W = a + b x + c x^2 with x = log(H / H_mean): c = 0 for a power law. c with its
+    bootstrap error over the runs (half the 16-84 % range); None below three heights."""
+    if len(_height_groups(lh)) < 3:
+        return None
+    x0 = float(np.mean(lh))
+
+    def c_of(i):
+        return float(np.polyfit(lh[i] - x0, lw[i], 2)[0])
+    boot = []
+    for _ in range(BOOTSTRAP_SAMPLES):
+        i = rng.integers(0, len(lh), len(lh))
+        if len(_height_groups(lh[i])) >= 3:
+            boot.append(c_of(i))
+    lo, hi = np.percentile(boot, [16, 84]) if boot else (math.nan, math.nan)
+    return dict(c=c_of(np.arange(len(lh))), c_bootstrap_err=float(0.5 * (hi - lo)),
+                c_bootstrap_range=[float(lo), float(hi)], H_mean=math.exp(x0))
 
 
 def relaxation(lam, W, W_err=None):

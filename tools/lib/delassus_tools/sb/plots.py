@@ -296,7 +296,12 @@ def fig_stress(run, num, arr, opts, outdir):
 
 
 def fig_series_wtop(series, outdir):
-    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+    local = {n: f["local_slopes"] for n, f in series["fits"].items() if f and f.get("local_slopes")}
+    if local:
+        fig, (ax, axs) = plt.subplots(1, 2, figsize=(10.0, 4.0))
+        _local_slopes_panel(axs, local)
+    else:
+        fig, ax = plt.subplots(figsize=(5.0, 4.0))
     for grav, name, mk in ((False, "no_gravity", "o"), (True, "gravity", "s")):
         pts = [p for p in series["points"] if p["gravity"] == grav]
         if not pts:
@@ -325,6 +330,26 @@ def fig_series_wtop(series, outdir):
     _decorate(ax, r"filling height $H$ [$R_\mathrm{max}$]", r"$W_\mathrm{top}$ [$R_\mathrm{max}$]",
               "top width of the shear zone (cf. the paper's Fig. 9)", "upper left", "both")
     return os.path.basename(_save(fig, outdir, "series_wtop_H.png"))
+
+
+def _local_slopes_panel(ax, local):
+    """d log W_top / d log H between neighbouring heights: flat for a power law."""
+    for name, sl in local.items():
+        grav = name == "gravity"
+        col, mk = ("C1", "s") if grav else ("C0", "o")
+        x = [math.sqrt(s["H_lo"] * s["H_hi"]) for s in sl]
+        err = [s["slope_err"] if math.isfinite(s["slope_err"]) else 0.0 for s in sl]
+        ax.errorbar(x, [s["slope"] for s in sl], yerr=err, xerr=[[xi - s["H_lo"] for xi, s in zip(x, sl)],
+                    [s["H_hi"] - xi for xi, s in zip(x, sl)]], fmt=mk, color=col,
+                    mfc=col if grav else "none", capsize=2, label="with gravity" if grav else "no gravity")
+    for b, ls, lab in ((2.0 / 3.0, ":", "2/3 (paper)"), (0.5, "--", "1/2 (diffusive zone)")):
+        ax.axhline(b, color="0.4", ls=ls, lw=1, label=lab)
+    ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    _decorate(ax, r"filling height $H$ [$R_\mathrm{max}$] (between neighbouring heights)",
+              r"local slope $d\log W_\mathrm{top} / d\log H$",
+              "local slopes (error from the seeds' spread)", "best", "both")
 
 
 ROBUST_AXES = (("lx", r"$L_x$ [$R_\mathrm{max}$]", "system width (cf. the paper's Fig. 10a)"),

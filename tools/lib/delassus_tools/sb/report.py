@@ -219,6 +219,20 @@ def _series_section(series, figs):
         L += ["Slope with its bootstrap error (runs resampled; half the 16-84 % range) and the rms "
               "log residual of the free fit and of fits with the slope fixed:", "",
               _table(["group", "slope b (bootstrap)", "rms, free b"] + [f"rms, b = {n}" for n in names], alt), ""]
+    local = [[name.replace("_", " "), f"{_fmt(s['H_lo'])} → {_fmt(s['H_hi'])}", " + ".join(map(str, s["runs"])),
+              _pm(s["slope"], s["slope_err"])]
+             for name, f in series["fits"].items() if f for s in f.get("local_slopes", [])]
+    if local:
+        L += ["Local slopes between neighbouring heights (a power law has one slope at every H; the error "
+              "from the spread of the seeds at each height):", "",
+              _table(["group", "H", "runs", "d log W / d log H"], local), ""]
+    curv = [[name.replace("_", " "), _fmt(f["curvature"]["H_mean"]), _pm(f["curvature"]["c"], f["curvature"]["c_bootstrap_err"]),
+             f"{_fmt(f['curvature']['c_bootstrap_range'][0])} … {_fmt(f['curvature']['c_bootstrap_range'][1])}"]
+            for name, f in series["fits"].items() if f and f.get("curvature")]
+    if curv:
+        L += ["Curvature: log W = a + b x + c x² with x = log(H / H_mean) (c = 0 for a power law; "
+              "bootstrap over the runs):", "",
+              _table(["group", "H_mean", "c", "16–84 %"], curv), ""]
     gr = series["gravity_ratio"]
     if gr["pairs"]:
         L += ["W_top without / with gravity for runs of equal H (paper: 1.2 ± 0.1):", "",
