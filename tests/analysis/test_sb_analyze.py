@@ -246,6 +246,11 @@ class Series(unittest.TestCase):
         self.assertAlmostEqual(f["no_gravity"]["slope"], 2 / 3, delta=0.01)
         self.assertEqual(f["no_gravity"]["n"], 4)
         self.assertAlmostEqual(f["gravity"]["slope"], 2 / 3, delta=0.02)
+        local = f["no_gravity"]["local_slopes"]
+        np.testing.assert_allclose([s["H_lo"] for s in local], [12.0, 18.0, 25.6], rtol=1e-12)
+        for s in local:   # one run per height: no seed spread to give an error
+            self.assertAlmostEqual(s["slope"], 2 / 3, delta=0.05)
+            self.assertIsNone(s["slope_err"])
 
     def test_bootstrap_and_alternative_slopes(self):
         f = self.res["series"]["fits"]["no_gravity"]

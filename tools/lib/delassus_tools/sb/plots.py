@@ -338,7 +338,8 @@ def _local_slopes_panel(ax, local):
         grav = name == "gravity"
         col, mk = ("C1", "s") if grav else ("C0", "o")
         x = [math.sqrt(s["H_lo"] * s["H_hi"]) for s in sl]
-        err = [s["slope_err"] if math.isfinite(s["slope_err"]) else 0.0 for s in sl]
+        err = [s["slope_err"] if s["slope_err"] is not None and math.isfinite(s["slope_err"]) else 0.0
+               for s in sl]   # no seeds to spread: no bar (results.json holds null)
         ax.errorbar(x, [s["slope"] for s in sl], yerr=err, xerr=[[xi - s["H_lo"] for xi, s in zip(x, sl)],
                     [s["H_hi"] - xi for xi, s in zip(x, sl)]], fmt=mk, color=col,
                     mfc=col if grav else "none", capsize=2, label="with gravity" if grav else "no gravity")
