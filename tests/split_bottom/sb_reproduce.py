@@ -82,6 +82,30 @@ class Reproduce(harness.TestCase):
         seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
         check(seeds == {"2"}, f"ref-s2 runs prepared from seed 2 (got {seeds})")
 
+    def test_status(self):
+        """--status reads each run's state from --out alone: done, stopped with or without a
+        checkpoint at its log's last step, not started."""
+        out = os.path.join(WORK, "status")
+        shutil.rmtree(out, ignore_errors=True)
+        for d in ("ref-prep", "ref/ckpt", "small"):
+            os.makedirs(os.path.join(out, d))
+        open(os.path.join(out, "ref-prep", "run.h5"), "w").close()
+        open(os.path.join(out, "ref", "ckpt", "slot-0.ckpt"), "w").close()
+        with open(os.path.join(out, "ref.log"), "w") as f:
+            f.write("step     100 [preshear] t 0.2 s lambda 2.800 contacts 9 fc it 3 res 1e-5 | 2 steps/s\n"
+                    "step     136 [preshear] t 0.27 s lambda 3.808 contacts 9 fc it 3 res 1e-5 | 2 steps/s\n")
+        with open(os.path.join(out, "small.log"), "w") as f:
+            f.write("split_bottom: 2000 grains\n")
+        p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--status", "--build",
+                            os.path.join(WORK, "no-build"), "--out", out, "ref", "small", "ref-gravity"],
+                           capture_output=True, text=True, timeout=60)
+        check(p.returncode == 0, f"--status exits {p.returncode}: {p.stderr}")
+        got = {l.split()[0]: " ".join(l.split()[1:]) for l in p.stdout.splitlines()}
+        want = {"ref-prep": "done", "ref": "stopped at step 136, lambda 3.808 (restarts from its checkpoint)",
+                "small": "stopped at its start, no checkpoint (starts again)",
+                "ref-gravity-prep": "not started", "ref-gravity": "not started"}
+        check(got == want, f"--status printed\n{p.stdout}\nwanted {want}")
+
 
 if __name__ == "__main__":
     harness.main()
