@@ -79,6 +79,14 @@ class Reproduce(harness.TestCase):
                       f"(H 40: {hs[40]})")
                 check(cells[f"{g}/H{H:g}-s2"][0] == n, f"{g} H {H}: seed 2 has the same N")
                 check(cells[f"{g}/H{H:g}-s2"][1:] == (0.08, 0.025), f"{g} H {H}: on the reference footprint")
+        # 5 v_shear at the ref run's lambda per step (v_shear dt): at the ref's dt fast grains outran
+        # the contact detection's alert distance at lambda 21
+        with open(os.path.join(SRC, "cases", "split-bottom-ref.yaml")) as f:
+            ref_dt = float(re.search(r"^world:\s*\n\s+dt:\s*(\S+)", f.read(), re.M).group(1))
+        v5 = by_dir[os.path.join(WORK, "out", "robust", "v5")][0]
+        v, dt = float(v5[v5.index("-sb_v_shear") + 1]), float(v5[v5.index("-world_dt") + 1])
+        check(abs(v * dt / (0.007 * ref_dt) - 1) < 1e-12, f"robust/v5: v_shear {v} x dt {dt} against the ref's "
+              f"0.007 x {ref_dt}")
         seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
         check(seeds == {"2"}, f"ref-s2 runs prepared from seed 2 (got {seeds})")
 
