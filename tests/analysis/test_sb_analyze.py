@@ -425,8 +425,8 @@ class PowerLawShape(unittest.TestCase):
             self.assertEqual(s["runs"], [2, 2])
         c = f["curvature"]
         self.assertAlmostEqual(c["c"], 0.0, places=9)
-        self.assertLess(c["c_bootstrap_range"][0], 0.0)
-        self.assertGreater(c["c_bootstrap_range"][1], 0.0)
+        self.assertEqual(c["heights"], 5)
+        self.assertAlmostEqual(c["c_err"], self.ols_c_err(), places=9)
 
     def test_curved_law_drifts_and_shows_its_curvature(self):
         x0 = math.log(20.0)
@@ -437,7 +437,16 @@ class PowerLawShape(unittest.TestCase):
             xm = 0.5 * (math.log(s["H_lo"]) + math.log(s["H_hi"]))
             self.assertAlmostEqual(s["slope"], 2 / 3 + 0.6 * (xm - x0), places=9)
         self.assertAlmostEqual(f["curvature"]["c"], 0.3, places=9)
-        self.assertGreater(f["curvature"]["c_bootstrap_range"][0], 0.0)
+        self.assertAlmostEqual(f["curvature"]["c_err"], self.ols_c_err(), places=9)
+        self.assertGreater(f["curvature"]["c"], 3 * f["curvature"]["c_err"])
+
+    def ols_c_err(self):
+        """c's standard error from ordinary least squares over all ten runs, the noise variance
+        known: the two seeds at m -+ D have variance 2 D^2."""
+        lh = np.log([h for h in self.HEIGHTS for _ in (0, 1)])
+        x = lh - lh.mean()
+        A = np.stack([x * x, x, np.ones_like(x)], axis=1)
+        return math.sqrt(2 * self.D ** 2 * np.linalg.inv(A.T @ A)[0, 0])
 
 
 class Report(unittest.TestCase):

@@ -424,7 +424,7 @@ def power_law(H, W):
                 rms_log_residual=f["rms_residual"],
                 log_residuals=[float(r) for r in lw - f["intercept"] - f["slope"] * lh],
                 fixed_slopes=alts, local_slopes=local_slopes(lh, lw),
-                curvature=log_curvature(lh, lw, rng))
+                curvature=log_curvature(lh, lw))
 
 
 HEIGHT_GROUP = 1.1  # runs within this factor in H (seeds of one height) are one height
@@ -442,16 +442,21 @@ def _height_groups(lh):
     return groups
 
 
+def _seed_variance(lw, groups):
+    """The realization noise of log W: the variance of the runs of one height (ddof 1), pooled
+    over the heights with two runs or more; nan when none has two."""
+    var = [float(np.var(lw[g], ddof=1)) for g in groups if len(g) > 1]
+    return float(np.mean(var)) if var else math.nan
+
+
 def local_slopes(lh, lw):
     """d log W / d log H between neighbouring heights, from each height's mean log W: a power law
-    has one slope at every H, a curved W_top(H) a drifting one. The error is the seed spread
-    (the std of a height's runs over sqrt(their number), pooled over the heights with two runs or
-    more); nan when no height has two."""
+    has one slope at every H, a curved W_top(H) a drifting one. The error from the seed variance
+    (each height's mean has it over its number of runs)."""
     groups = _height_groups(lh)
     m = [float(np.mean(lw[g])) for g in groups]
     x = [float(np.mean(lh[g])) for g in groups]
-    var = [float(np.var(lw[g], ddof=1)) for g in groups if len(g) > 1]
-    s2 = float(np.mean(var)) if var else math.nan
+    s2 = _seed_variance(lw, groups)
     out = []
     for k in range(len(groups) - 1):
         dx = x[k + 1] - x[k]
@@ -461,23 +466,24 @@ def local_slopes(lh, lw):
     return out
 
 
-def log_curvature(lh, lw, rng):
-    """log W = a + b x + c x^2 with x = log(H / H_mean): c = 0 for a power law. c with its
-    bootstrap error over the runs (half the 16-84 % range); None below three heights."""
-    if len(_height_groups(lh)) < 3:
+def log_curvature(lh, lw):
+    """log W = a + b x + c x^2 with x = log(H / H_mean) over the heights' mean log W, each weighted
+    by its number of runs: c = 0 for a power law. The error from the seed variance (a bootstrap
+    over the runs sees no noise at a height with one run, and with three heights the quadratic
+    goes through every mean); None below three heights."""
+    groups = _height_groups(lh)
+    if len(groups) < 3:
         return None
     x0 = float(np.mean(lh))
-
-    def c_of(i):
-        return float(np.polyfit(lh[i] - x0, lw[i], 2)[0])
-    boot = []
-    for _ in range(BOOTSTRAP_SAMPLES):
-        i = rng.integers(0, len(lh), len(lh))
-        if len(_height_groups(lh[i])) >= 3:
-            boot.append(c_of(i))
-    lo, hi = np.percentile(boot, [16, 84]) if boot else (math.nan, math.nan)
-    return dict(c=c_of(np.arange(len(lh))), c_bootstrap_err=float(0.5 * (hi - lo)),
-                c_bootstrap_range=[float(lo), float(hi)], H_mean=math.exp(x0))
+    x = np.array([np.mean(lh[g]) for g in groups]) - x0
+    m = np.array([np.mean(lw[g]) for g in groups])
+    n = np.array([len(g) for g in groups], float)
+    A = np.stack([x * x, x, np.ones_like(x)], axis=1)
+    N = A.T @ (n[:, None] * A)
+    beta = np.linalg.solve(N, A.T @ (n * m))
+    cov = _seed_variance(lw, groups) * np.linalg.inv(N)
+    return dict(c=float(beta[0]), c_err=float(math.sqrt(cov[0, 0])), H_mean=math.exp(x0),
+                heights=len(groups))
 
 
 def relaxation(lam, W, W_err=None):

@@ -226,13 +226,13 @@ def _series_section(series, figs):
         L += ["Local slopes between neighbouring heights (a power law has one slope at every H; the error "
               "from the spread of the seeds at each height):", "",
               _table(["group", "H", "runs", "d log W / d log H"], local), ""]
-    curv = [[name.replace("_", " "), _fmt(f["curvature"]["H_mean"]), _pm(f["curvature"]["c"], f["curvature"]["c_bootstrap_err"]),
-             f"{_fmt(f['curvature']['c_bootstrap_range'][0])} … {_fmt(f['curvature']['c_bootstrap_range'][1])}"]
+    curv = [[name.replace("_", " "), f["curvature"]["heights"], _fmt(f["curvature"]["H_mean"]),
+             _pm(f["curvature"]["c"], f["curvature"]["c_err"])]
             for name, f in series["fits"].items() if f and f.get("curvature")]
     if curv:
-        L += ["Curvature: log W = a + b x + c x² with x = log(H / H_mean) (c = 0 for a power law; "
-              "bootstrap over the runs):", "",
-              _table(["group", "H_mean", "c", "16–84 %"], curv), ""]
+        L += ["Curvature: log W = a + b x + c x² with x = log(H / H_mean) over the heights' mean log W "
+              "(c = 0 for a power law; the error from the spread of the seeds):", "",
+              _table(["group", "heights", "H_mean", "c"], curv), ""]
     gr = series["gravity_ratio"]
     if gr["pairs"]:
         L += ["W_top without / with gravity for runs of equal H (paper: 1.2 ± 0.1):", "",
