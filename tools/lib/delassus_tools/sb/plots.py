@@ -375,8 +375,11 @@ def fig_series_robust(series, outdir):
         for grav, mk in ((False, "o"), (True, "s")):
             g = [p for p in sel if p["gravity"] == grav]
             if g:
-                ax.errorbar([p[key] for p in g], [p["W_top"] for p in g], yerr=[p["W_top_err"] for p in g], fmt=mk + "-",
-                            color="C1" if grav else "C0", label="with gravity" if grav else "no gravity")
+                col = "C1" if grav else "C0"
+                ax.errorbar([p[key] for p in g], [p["W_top"] for p in g], yerr=[p["W_top_err"] for p in g], fmt=mk,
+                            color=col, label="with gravity" if grav else "no gravity")
+                xs = sorted({p[key] for p in g})   # the line through the means of the seeds at each value
+                ax.plot(xs, [np.mean([p["W_top"] for p in g if p[key] == x]) for x in xs], "-", color=col, lw=1)
                 for p in g:
                     ax.annotate(f"H {p['H']:.1f}", (p[key], p["W_top"]), fontsize=6, xytext=(3, 3),
                                 textcoords="offset points")
