@@ -9,7 +9,9 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import subprocess
+import time
 
 import harness
 from harness import check
@@ -113,6 +115,22 @@ class Reproduce(harness.TestCase):
                 "small": "stopped at its start, no checkpoint (starts again)",
                 "ref-gravity-prep": "not started", "ref-gravity": "not started"}
         check(got == want, f"--status printed\n{p.stdout}\nwanted {want}")
+        # a process writing into ref (its command line names -output_dir <out>/ref), running, then paused
+        # ("; true": bash would exec a lone command and lose its arguments)
+        proc = subprocess.Popen(["bash", "-c", "sleep 60; true", "run", "-output_dir", os.path.join(out, "ref")])
+        try:
+            for sig, state in ((None, "running: step 136, lambda 3.808"),
+                               (signal.SIGSTOP, f"paused (SIGSTOP; kill -CONT {proc.pid}): step 136, lambda 3.808")):
+                if sig:
+                    proc.send_signal(sig)
+                    time.sleep(0.5)
+                p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--status", "--out", out, "ref"],
+                                   capture_output=True, text=True, timeout=60)
+                line = [l for l in p.stdout.splitlines() if l.split()[0] == "ref"][0]
+                check(" ".join(line.split()[1:]) == state, f"--status with the run's process {state.split()[0]}: {line}")
+        finally:
+            proc.kill()
+            proc.wait()
 
 
 if __name__ == "__main__":
