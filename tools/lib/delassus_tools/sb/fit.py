@@ -442,27 +442,29 @@ def _height_groups(lh):
     return groups
 
 
-def _seed_variance(lw, groups):
-    """The realization noise of log W: the variance of the runs of one height (ddof 1), pooled
-    over the heights with two runs or more; nan when none has two."""
+def _height_means(lh, lw):
+    """Per height (runs grouped by _height_groups, ascending): mean log H, mean log W, number of
+    runs; and the seed variance of log W, the variance of one height's runs (ddof 1) pooled over
+    the heights with two runs or more (nan when none has two)."""
+    groups = _height_groups(lh)
+    x = np.array([np.mean(lh[g]) for g in groups])
+    m = np.array([np.mean(lw[g]) for g in groups])
+    n = np.array([len(g) for g in groups], float)
     var = [float(np.var(lw[g], ddof=1)) for g in groups if len(g) > 1]
-    return float(np.mean(var)) if var else math.nan
+    return x, m, n, float(np.mean(var)) if var else math.nan
 
 
 def local_slopes(lh, lw):
     """d log W / d log H between neighbouring heights, from each height's mean log W: a power law
     has one slope at every H, a curved W_top(H) a drifting one. The error from the seed variance
     (each height's mean has it over its number of runs)."""
-    groups = _height_groups(lh)
-    m = [float(np.mean(lw[g])) for g in groups]
-    x = [float(np.mean(lh[g])) for g in groups]
-    s2 = _seed_variance(lw, groups)
+    x, m, n, s2 = _height_means(lh, lw)
     out = []
-    for k in range(len(groups) - 1):
-        dx = x[k + 1] - x[k]
-        err = math.sqrt(s2 / len(groups[k]) + s2 / len(groups[k + 1])) / dx
-        out.append(dict(H_lo=math.exp(x[k]), H_hi=math.exp(x[k + 1]), slope=(m[k + 1] - m[k]) / dx,
-                        slope_err=err, runs=[len(groups[k]), len(groups[k + 1])]))
+    for k in range(len(x) - 1):
+        dx = float(x[k + 1] - x[k])
+        err = math.sqrt(s2 / n[k] + s2 / n[k + 1]) / dx
+        out.append(dict(H_lo=math.exp(x[k]), H_hi=math.exp(x[k + 1]), slope=float(m[k + 1] - m[k]) / dx,
+                        slope_err=err, runs=[int(n[k]), int(n[k + 1])]))
     return out
 
 
@@ -471,19 +473,17 @@ def log_curvature(lh, lw):
     by its number of runs: c = 0 for a power law. The error from the seed variance (a bootstrap
     over the runs sees no noise at a height with one run, and with three heights the quadratic
     goes through every mean); None below three heights."""
-    groups = _height_groups(lh)
-    if len(groups) < 3:
+    x, m, n, s2 = _height_means(lh, lw)
+    if len(x) < 3:
         return None
     x0 = float(np.mean(lh))
-    x = np.array([np.mean(lh[g]) for g in groups]) - x0
-    m = np.array([np.mean(lw[g]) for g in groups])
-    n = np.array([len(g) for g in groups], float)
+    x = x - x0
     A = np.stack([x * x, x, np.ones_like(x)], axis=1)
     N = A.T @ (n[:, None] * A)
     beta = np.linalg.solve(N, A.T @ (n * m))
-    cov = _seed_variance(lw, groups) * np.linalg.inv(N)
+    cov = s2 * np.linalg.inv(N)
     return dict(c=float(beta[0]), c_err=float(math.sqrt(cov[0, 0])), H_mean=math.exp(x0),
-                heights=len(groups))
+                heights=len(x))
 
 
 def relaxation(lam, W, W_err=None):
