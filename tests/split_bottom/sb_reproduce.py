@@ -81,20 +81,31 @@ class Reproduce(harness.TestCase):
                       f"(H 40: {hs[40]})")
                 check(cells[f"{g}/H{H:g}-s2"][0] == n, f"{g} H {H}: seed 2 has the same N")
                 check(cells[f"{g}/H{H:g}-s2"][1:] == (0.08, 0.025), f"{g} H {H}: on the reference footprint")
-        # v_shear / 5 and x 5 at the ref run's lambda per step (v_shear dt) and accuracy relative to
-        # v_shear (atol / v_shear): at the ref's dt fast grains outran the alert distance at lambda 21
+        # 5 v_shear at the ref run's lambda per step (v_shear dt: at the ref's dt fast grains outran the
+        # alert distance at lambda 21), v_shear / 5 at the ref's dt (at dt x 5 every step hit the sweep
+        # cap), both at the ref's accuracy relative to v_shear (atol / v_shear)
         with open(os.path.join(SRC, "cases", "split-bottom-ref.yaml")) as f:
             ref_yaml = f.read()
         ref_dt = float(re.search(r"^world:\s*\n\s+dt:\s*(\S+)", ref_yaml, re.M).group(1))
         ref_atol = float(re.search(r"^fc:\s*\n(?:\s+\w+:.*\n)*?\s+atol:\s*(\S+)", ref_yaml, re.M).group(1))
-        for name, factor in (("v5", 5.0), ("v0.2", 0.2)):
+        def opt(a, o, default=None):
+            return a[a.index(o) + 1] if o in a else default
+
+        for name, factor, lam_step in (("v5", 5.0, 1.0), ("v0.2", 0.2, 0.2)):
             a = by_dir[os.path.join(WORK, "out", "robust", name)][0]
-            v, dt, atol = (float(a[a.index(o) + 1]) for o in ("-sb_v_shear", "-world_dt", "-fc_atol"))
+            v, dt, atol = float(opt(a, "-sb_v_shear")), float(opt(a, "-world_dt", ref_dt)), float(opt(a, "-fc_atol"))
             check(abs(v / (0.007 * factor) - 1) < 1e-12, f"robust/{name}: v_shear {v}")
-            check(abs(v * dt / (0.007 * ref_dt) - 1) < 1e-9, f"robust/{name}: v_shear {v} x dt {dt} against the "
-                  f"ref's 0.007 x {ref_dt}")
+            check(abs(v * dt / (0.007 * ref_dt) / lam_step - 1) < 1e-9, f"robust/{name}: v_shear {v} x dt {dt}: "
+                  f"{lam_step} x the ref's lambda per step (0.007 x {ref_dt})")
             check(abs(atol / v / (ref_atol / 0.007) - 1) < 0.01, f"robust/{name}: atol {atol} / v_shear {v} against "
                   f"the ref's {ref_atol} / 0.007")
+        # the rate step continues the ref run where it ended, in the same windows
+        a = by_dir[os.path.join(WORK, "out", "robust", "v0.2")][0]
+        r = by_dir[os.path.join(WORK, "out", "ref")][0]
+        check(opt(a, "-checkpoint_restart") == os.path.join(WORK, "out", "ref", "ckpt")
+              and all(opt(a, o) == opt(r, o) for o in ("-sb_seed", "-sb_preshear_lambda", "-sb_window_lambda"))
+              and int(opt(a, "-sb_windows")) > int(opt(r, "-sb_windows")),
+              f"robust/v0.2 continues ref from its checkpoint, windows {opt(r, '-sb_windows')} -> {opt(a, '-sb_windows')}")
         seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
         check(seeds == {"2"}, f"ref-s2 runs prepared from seed 2 (got {seeds})")
 

@@ -4,10 +4,13 @@
 wall-clock /timeseries/seconds_*), to one that never stopped; likewise when the newest
 checkpoint slot is corrupt: the restart warns and falls back to the older slot. Covers a kill in
 the measurement stage (field accumulators, window bookkeeping) and one in the compression stage
-(restart from the gas: the sb_prepare run is the uninterrupted reference). The killed run's partial
+(restart from the gas: the sb_prepare run is the uninterrupted reference), and a finished run
+continued with more windows at another shear speed (lambda goes on at the new rate). The killed run's partial
 file holds the windows closed before the kill with /fields' attributes (analysable while a run runs)."""
+import json
 import os
 import shutil
+import subprocess
 
 import h5py
 import numpy as np
@@ -15,7 +18,7 @@ import numpy as np
 from h5compare import compare
 import harness
 from harness import check
-from sbtest import PREP, PREP_OPTS, TINY, WORK, run, timeseries
+from sbtest import PREP, PREP_OPTS, SRC, TINY, WORK, run, timeseries
 
 
 class Restart(harness.TestCase):
@@ -81,6 +84,47 @@ class Restart(harness.TestCase):
         run(f"{root}/D", PREP_OPTS + ["-checkpoint_restart"])
         diffs = compare(f"{PREP}/out/run.h5", f"{root}/D/out/run.h5")
         check(not diffs, "compression killed + restarted == uninterrupted" + ("" if not diffs else ": " + "; ".join(diffs[:5])))
+
+        # E: the finished run A continued with one more window at half the shear speed (a rate step):
+        # its file holds A's history (windows 0, 1 and A's steps, as any restart's) and window 2,
+        # beginning where A's last window ended; lambda goes on from A's end at the new speed's
+        # 2 v dt / R_max per step (not 2 v t / R_max, which would jump back).
+        ts_a = timeseries(ref)
+        with h5py.File(ref, "r") as f:
+            a = f["fields"].attrs
+            v, dt, r_max = float(a["v_shear"]), float(a["dt"]), float(a["r_max"])
+            end_2 = float(a["preshear_lambda"]) + 3 * float(a["window_lambda"])  # window 2's end in A's scheme
+            lam_a = float(f["fields/window_1"].attrs["lambda_end"])
+        cont = ["-options_file_yaml", TINY, "-fc_rtol", "1e-4", "-sb_window_lambda", "0.5", "-sb_windows", "3",
+                "-sb_v_shear", repr(v / 2), "-output_dir", "out", "-checkpoint_dir", "ckpt", "-checkpoint_every", "0",
+                "-checkpoint_restart", f"{root}/A/ckpt"]
+        _, out = run(f"{root}/E", cont)
+        check(f"continuing a finished run, windows 2..2 at v_shear {v / 2:g}" in out, "continuation announced")
+        cont_file = f"{root}/E/out/run.h5"
+        with h5py.File(cont_file, "r") as f:
+            wins = sorted(k for k in f["fields"] if k.startswith("window_"))
+            w2 = f["fields/window_2"].attrs if "window_2" in f["fields"] else {}
+            b2, e2 = float(w2.get("lambda_begin", np.nan)), float(w2.get("lambda_end", np.nan))
+            v_attr = float(f["fields"].attrs["v_shear"])
+        check(wins == ["window_0", "window_1", "window_2"] and abs(b2 - lam_a) < 1e-12
+              and end_2 - 1e-9 <= e2 < end_2 + 2 * v / 2 * dt / r_max and v_attr == v / 2,
+              f"continued file: {wins}, window 2 lambda {b2:.6f}..{e2:.6f} after A's {lam_a:.6f}, v_shear {v_attr}")
+        lam, n_a = timeseries(cont_file)["lambda"], len(ts_a["lambda"])
+        step = 2 * (v / 2) * dt / r_max
+        check(np.array_equal(lam[:n_a], ts_a["lambda"]) and np.allclose(np.diff(lam[n_a - 1:]), step, rtol=1e-9, atol=0),
+              f"lambda: A's {n_a} steps, then {lam[n_a]:.6f}..{lam[-1]:.6f} in steps of {step:.3g}")
+        # its analysis over each file's last window: window 2 alone
+        p = subprocess.run(["/usr/bin/python3", os.path.join(SRC, "tools", "sb-analyze"), cont_file, "--windows", "last:1",
+                            "--figures", "none", "-o", f"{root}/E/analysis"], capture_output=True, text=True)
+        check(p.returncode == 0, f"sb-analyze --windows last:1 exits {p.returncode}: {p.stderr[-800:]}")
+        with open(f"{root}/E/analysis/results.json") as fh:
+            ws = json.load(fh)["runs"][0]["windows"]
+        check(len(ws) == 1 and abs(ws[0]["lambda_begin"] - lam_a) < 1e-12,
+              f"--windows last:1: {len(ws)} window from lambda {ws[0]['lambda_begin']:.6f}")
+        # continued with another lambda scheme: the next window would end before it began
+        rc, out = run(f"{root}/F", cont[:5] + ["0.1"] + cont[6:], expect_rc=None)
+        check(rc != 0 and "continue with the lambda scheme of the run continued" in out and
+              not os.path.exists(f"{root}/F/out/run.h5"), f"another window length refused (exit {rc})")
 
         # The comparison itself must see a one-ulp change.
         shutil.copy(ref, f"{root}/mutated.h5")

@@ -12,8 +12,11 @@
 //             tolerance -sb_prepare_fc_atol (default -fc_atol).
 //   settle    (with -world_gravity 0,0,-g) gravity on, piston load p lx ly (its own weight included),
 //             until at rest by the same criterion;
-//   preshear  glued grains move with -/+ v_shear e_y; lambda = 2 v_shear (t - t_shear) / R_max;
+//   preshear  glued grains move with -/+ v_shear e_y; lambda grows by 2 v_shear dt / R_max a step;
 //   measure   -sb_windows windows of -sb_window_lambda, fields averaged per window (fields.hpp).
+// A finished run restarted with more -sb_windows measures on from where it ended, at the options
+// given (another -sb_v_shear: a rate step from a sheared cell): windows k, k+1, ... of the same
+// lambda scheme, in the new run's file.
 // Timeseries added: packing_fraction, coordination, bottom_force, side_force_z, side_force_n,
 // v_rms, stage
 // (1 compress, 2 settle, 3 preshear, 4 measure: the stage the step ran in).
@@ -103,7 +106,8 @@ public:
     (void)st;
     PetscFunctionBeginUser;
     const int ran = stage_;
-    if (stage_ >= preshear) lambda_ = 2 * p_.v_shear * (w.t - t_shear_) / p_.r_max;
+    // summed, not 2 v (t - t_shear) / R_max: a run continued at another v_shear keeps its lambda
+    if (stage_ >= preshear) lambda_ += 2 * p_.v_shear * w.par.dt / p_.r_max;
     rec->lambda = lambda_;
     double v2 = 0;
     for (PetscInt b = 0; b < grains(w); b++)
@@ -205,7 +209,29 @@ public:
     PetscCheck(in.left() == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
                "checkpoint: split_bottom state has %zu trailing bytes", in.left());
     if (!writes()) fields_.reset(); // rank 0 restored the sums (collectState)
+    if (stage_ == done && window_ < p_.windows) PetscCall(continueMeasuring(*w));
     applyStage(w);
+    PetscFunctionReturn(PETSC_SUCCESS);
+  }
+
+  // A finished run given more -sb_windows: the next window starts at its end.
+  PetscErrorCode continueMeasuring(const World &w) {
+    PetscFunctionBeginUser;
+    const double end = p_.preshear_lambda + (window_ + 1) * p_.window_lambda;
+    PetscCheck(end > lambda_ + 0.5 * p_.window_lambda, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP,
+               "split_bottom: the checkpoint ended at lambda %g after %" PetscInt_FMT " windows; with "
+               "-sb_preshear_lambda %g and -sb_window_lambda %g window %" PetscInt_FMT " would end at lambda %g: "
+               "continue with the lambda scheme of the run continued",
+               lambda_, window_, p_.preshear_lambda, p_.window_lambda, window_, end);
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD,
+                          "split_bottom: step %" PetscInt_FMT " lambda %.3f: continuing a finished run, windows %" PetscInt_FMT
+                          "..%" PetscInt_FMT " at v_shear %g m/s\n",
+                          w.step, lambda_, window_, p_.windows - 1, p_.v_shear));
+    stage_ = measure;
+    stage_steps_ = 0;
+    fields_.reset();
+    window_begin_ = lambda_;
+    hsum_ = 0;
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
@@ -375,6 +401,7 @@ private:
   int stage_ = compress;
   bool rest_ = false;
   PetscInt block_steps_ = 0, stage_steps_ = 0, window_ = 0;
+  // t_shear_: when shearing began (kept in the checkpoint; lambda itself is summed step by step)
   double t_shear_ = 0, lambda_ = 0, window_begin_ = 0, hsum_ = 0, hsum_all_ = 0, htime_ = 0;
   double block_z0_ = 0, block_t0_ = 0, block_ferr_ = 0, block_vmax_ = 0;
   double last_vp_ = NAN, last_ferr_ = NAN, last_vmax_ = NAN; // for progress lines only

@@ -102,18 +102,26 @@ def _decode(s):
 
 
 def select_windows(names, spec):
-    """names: window names sorted by k; spec 'all' | 'last' | 'k,a-b,...' -> selected names."""
+    """names: window names sorted by k; spec 'all' | 'last' | 'last:N' | 'k,a-b,...' -> selected
+    names. last:N takes each run's own last N windows (runs of different lengths, e.g. a run and
+    its continuation at another rate, compared over their ends)."""
     if spec in (None, "", "all"):
         return list(names)
     if spec == "last":
         return list(names[-1:])
+    m = re.fullmatch(r"last:(\d+)", spec.strip())
+    if m:
+        n = int(m.group(1))
+        if n < 1 or n > len(names):
+            raise SBInputError(f"--windows {spec}: the file has {len(names)} windows")
+        return list(names[-n:])
     by_k = {_window_index(n): n for n in names}
     out = []
     for tok in spec.split(","):
         tok = tok.strip()
         m = re.fullmatch(r"(\d+)(?:-(\d+))?", tok)
         if not m or (m.group(2) and int(m.group(2)) < int(m.group(1))):
-            raise SBInputError(f"--windows: '{tok}' is not all, last, a window number or a range a-b")
+            raise SBInputError(f"--windows: '{tok}' is not all, last, last:N, a window number or a range a-b")
         for k in range(int(m.group(1)), int(m.group(2) or m.group(1)) + 1):
             if k not in by_k:
                 raise SBInputError(f"--windows: no window_{k}; the file has "
