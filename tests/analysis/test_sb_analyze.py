@@ -402,6 +402,45 @@ class Transient(unittest.TestCase):
         self.assertIsNone(results(out)["transient"])
 
 
+class Stationarity(unittest.TestCase):
+    """The W_top trend over a run's windows: a run whose windows drift as 6 + 0.01 (lambda - 100)
+    and a flat one (W_top 6), 32 windows of 2.5 from lambda 60."""
+
+    def trend(self, law, name):
+        d = self.tmp.name
+        p = os.path.join(d, f"{name}.h5")
+        sb_synthetic.write_run(p, n_windows=32, dlambda=2.5, lambda0=60.0, window_W_top=law, seed=70)
+        out = os.path.join(d, f"out_{name}")
+        analyze(p, "-o", out, "--figures", "none")
+        r = results(out)["runs"][0]
+        with open(os.path.join(out, "report.md")) as f:
+            self.assertIn("W_top trend over the windows", f.read())
+        return r["W_top_trend"]
+
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.tmp.cleanup()
+
+    def test_drift_is_measured(self):
+        t = self.trend(lambda lam: 6.0 + 0.01 * (lam - 100.0), "drift")
+        summary("Stationarity (drift):", [("slope per lambda", t["slope"], 0.01), ("change over 80", t["change"], 0.8)])
+        self.assertEqual(t["windows"], 32)
+        self.assertEqual(t["lambda_span"], [60.0, 140.0])
+        self.assertLess(t["slope_err"], 0.002)
+        self.assertLess(abs(t["slope"] - 0.01), 3 * t["slope_err"] + 1e-4, t)
+        self.assertAlmostEqual(t["change"], 80 * t["slope"], places=12)
+        self.assertAlmostEqual(t["change_err"], 80 * t["slope_err"], places=12)
+
+    def test_flat_run_has_no_trend(self):
+        t = self.trend(lambda lam: 6.0, "flat")
+        summary("Stationarity (flat):", [("slope per lambda", t["slope"], 0.0)])
+        self.assertLess(abs(t["slope"]), 3 * t["slope_err"] + 1e-4, t)
+
+
 class PowerLawShape(unittest.TestCase):
     """Is W_top(H) a power law at all: local slopes between neighbouring heights and the curvature
     of log W against log H, on two seeds per height that differ by a known factor."""

@@ -137,6 +137,7 @@ def analyze_run(run, opts):
         timeseries=_timeseries_summary(run, merged.lambda_begin, merged.lambda_end),
         cost=run_cost(run),
         top=top,
+        W_top_trend=fit.window_trend(windows),
         xc=dict(max_abs_dev_from_lx_half=xc_dev,
                 mean_dev=(float(np.mean(prof["xc"][ok] - 0.5 * run.lx)) if ok.any() else None)),
         deviation=dict(max_abs_over_v_shear=(float(np.max(dev_all)) if dev_all.size else None),

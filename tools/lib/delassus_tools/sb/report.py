@@ -111,6 +111,11 @@ def _run_section(num, figs):
             ["r.m.s. of W/W_top − quarter circle (erf W)", _fmt(t["qc_rms"]), "paper: collapse on the circle"],
             ["r.m.s. of W/W_top − quarter circle (moment W)", _fmt(t["qc_rms_moment"]), ""],
             ["r.m.s. relative to the fitted circle", _fmt(t["qc_rms_circle_fit"]), ""]]
+    tr = num.get("W_top_trend")
+    if tr:
+        rows += [["W_top trend over the windows [R_max per unit λ]", _pm(tr["slope"], tr["slope_err"]),
+                  f"change over λ {_fmt(tr['lambda_span'][0])}–{_fmt(tr['lambda_span'][1])}: "
+                  f"{_pm(tr['change'], tr['change_err'])} ({tr['windows']} windows; 0 when stationary)"]]
     d = num["deviation"]
     rows += [
         ["max over heights of max |x_c − L_x/2| [R_max]", _fmt(num["xc"]["max_abs_dev_from_lx_half"]),
