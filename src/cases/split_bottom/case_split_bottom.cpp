@@ -209,13 +209,13 @@ public:
     PetscCheck(in.left() == 0, PETSC_COMM_SELF, PETSC_ERR_FILE_UNEXPECTED,
                "checkpoint: split_bottom state has %zu trailing bytes", in.left());
     if (!writes()) fields_.reset(); // rank 0 restored the sums (collectState)
-    if (stage_ == done && window_ < p_.windows) PetscCall(continueMeasuring(*w));
+    if (stage_ == done && window_ < p_.windows) PetscCall(continueMeasuring(w));
     applyStage(w);
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
   // A finished run given more -sb_windows: the next window starts at its end.
-  PetscErrorCode continueMeasuring(const World &w) {
+  PetscErrorCode continueMeasuring(World *w) {
     PetscFunctionBeginUser;
     const double end = p_.preshear_lambda + (window_ + 1) * p_.window_lambda;
     PetscCheck(end > lambda_ + 0.5 * p_.window_lambda, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP,
@@ -226,12 +226,8 @@ public:
     PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                           "split_bottom: step %" PetscInt_FMT " lambda %.3f: continuing a finished run, windows %" PetscInt_FMT
                           "..%" PetscInt_FMT " at v_shear %g m/s\n",
-                          w.step, lambda_, window_, p_.windows - 1, p_.v_shear));
-    stage_ = measure;
-    stage_steps_ = 0;
-    fields_.reset();
-    window_begin_ = lambda_;
-    hsum_ = 0;
+                          w->step, lambda_, window_, p_.windows - 1, p_.v_shear));
+    PetscCall(enter(w, measure)); // the grid is the checkpoint's
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 

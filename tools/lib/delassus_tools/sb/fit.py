@@ -64,12 +64,11 @@ def window_trend(windows):
     """Is the run stationary over its windows: least squares of each window's W_top against its
     mid-lambda, the slope per unit lambda and the change it makes over the windows' span, each with
     its standard error from the windows' scatter about the line. None with fewer than 3 windows."""
-    pts = [(0.5 * (w["lambda_begin"] + w["lambda_end"]), w["W_top"]) for w in windows
-           if w["W_top"] is not None and w["lambda_begin"] is not None and w["lambda_end"] is not None]
-    f = linfit([p[0] for p in pts], [p[1] for p in pts]) if len(pts) >= 3 else None
+    ws = [w for w in windows if w["W_top"] is not None and w["lambda_begin"] is not None and w["lambda_end"] is not None]
+    f = linfit([0.5 * (w["lambda_begin"] + w["lambda_end"]) for w in ws], [w["W_top"] for w in ws])
     if f is None:
         return None
-    span = (min(w["lambda_begin"] for w in windows), max(w["lambda_end"] for w in windows))
+    span = (min(w["lambda_begin"] for w in ws), max(w["lambda_end"] for w in ws))
     return dict(slope=f["slope"], slope_err=f["slope_err"], lambda_span=list(span), windows=f["n"],
                 change=f["slope"] * (span[1] - span[0]), change_err=f["slope_err"] * (span[1] - span[0]))
 
