@@ -7,6 +7,7 @@ recovered numbers against the true ones, and the error cases.
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -227,6 +228,7 @@ class Series(unittest.TestCase):
         cls.out = os.path.join(d, "out")
         analyze(*files, "-o", cls.out, "--figures", "series")
         cls.res = results(cls.out)
+        cls.files = files
         f, gr = cls.res["series"]["fits"], cls.res["series"]["gravity_ratio"]
         summary("Series:", [("slope of W_top(H), no gravity", f["no_gravity"]["slope"], 2 / 3),
                             ("slope of W_top(H), gravity", f["gravity"]["slope"], 2 / 3),
@@ -277,6 +279,32 @@ class Series(unittest.TestCase):
         for n in figs["series"].values():
             self.assertGreater(os.path.getsize(os.path.join(self.out, "figures", n)), 10000)
 
+    def test_stored_analyses_join_the_series(self):
+        """The last three runs given as their own earlier results.json: the same series as from the
+        run files (runs made elsewhere combine); refused where the stored numbers would differ."""
+        d = self.tmp.name
+        stored = []
+        for f in self.files[3:]:
+            stored.append(os.path.join(d, os.path.basename(f) + ".out", "results.json"))
+            analyze(f, "-o", os.path.dirname(stored[-1]), "--figures", "none")
+        out = os.path.join(d, "out_stored")
+        analyze(*self.files[:3], *stored, "-o", out, "--figures", "series")
+        res = results(out)
+        for name in ("no_gravity", "gravity"):
+            a, b = res["series"]["fits"][name], self.res["series"]["fits"][name]
+            self.assertEqual((a["n"], a["slope"], a.get("slope_bootstrap_err")), (b["n"], b["slope"], b.get("slope_bootstrap_err")))
+        self.assertEqual(res["series"]["gravity_ratio"], self.res["series"]["gravity_ratio"])
+        self.assertEqual(sorted(r["label"] for r in res["runs"] if r.get("stored_analysis")),
+                         sorted(os.path.splitext(os.path.basename(f))[0] for f in self.files[3:]))
+        self.assertEqual(len(res["figures"]["series"]), 4)   # the field figures from the run files
+        for args, msg in (((*self.files[:3], stored[0], "--mass-frac", "0.3"), "analysed with --mass-frac 0.2"),
+                          ((*self.files[:3], stored[0], "--windows", "0"), "analysed over --windows all"),
+                          ((*self.files[:3], stored[0], "--lambda-min", "110"), "was analysed from lambda 100"),
+                          ((self.files[3], stored[0]), "also"),
+                          ((os.path.join(d, "absent.json"),), "no such file")):
+            p = analyze(*args, "-o", os.path.join(d, "out_refused"), "--figures", "none", expect=2)
+            self.assertIn(msg, p.stderr)
+
     def test_power_law_width_is_not_a_circle(self):
         top = results(self.out_pw)["runs"][0]["top"]
         z = np.arange(0.5, 25.6, 1.0)          # the occupied heights; the top one is 25.5
@@ -285,6 +313,52 @@ class Series(unittest.TestCase):
         summary("Power-law width (z/H)^0.4:", [("quarter-circle rms", top["qc_rms"], want)])
         self.assertGreater(want, 0.05)
         self.assertLess(abs(top["qc_rms"] / want - 1), 0.1, (top["qc_rms"], want))
+
+
+class StoredSeries(unittest.TestCase):
+    """tools/sb-reproduce --results-from: a W_top(H) series whose runs are partly in --out (run
+    files) and partly stored analyses (made elsewhere); a stored analysis of a run that is in --out,
+    or one that is not a run of the set, stays out."""
+
+    def test_runs_made_elsewhere_join_the_series(self):
+        with tempfile.TemporaryDirectory() as d:
+            c = 6.0 / 25.6 ** (2 / 3)
+            out, stored, build = (os.path.join(d, n) for n in ("out", "stored", "build"))
+            os.makedirs(build)
+            with open(os.path.join(build, "delassus"), "w") as f:   # nothing may run
+                f.write("#!/bin/sh\nexit 1\n")
+            os.chmod(os.path.join(build, "delassus"), 0o755)
+            here = os.path.join(out, "ref-height", "H8-s1", "run.h5")
+            os.makedirs(os.path.dirname(here))
+            sb_synthetic.write_run(here, H=8.0, W_top=c * 8.0 ** (2 / 3), n_windows=2, seed=51)
+            # the stored analyses: H15-s1 and ref (a run each), a stale one of H8-s1 (its file is in --out)
+            # and ref-stationary (not a seed of ref); either of the last two would repeat a label
+            for name, sub, H, W in (("ref-height-H15-s1", "ref-height", 15.0, c * 15.0 ** (2 / 3)),
+                                    ("ref-height-H8-s1", "ref-height", 8.0, 2.0), ("ref", "ref", 24.0, c * 24.0 ** (2 / 3))):
+                runf = os.path.join(d, "made-elsewhere", name.replace("ref-height-", ""), "run.h5")
+                os.makedirs(os.path.dirname(runf))
+                sb_synthetic.write_run(runf, H=H, W_top=W, n_windows=2, seed=52)
+                analyze(runf, "-o", os.path.join(d, "an", name), "--figures", "none")
+                os.makedirs(os.path.join(stored, sub), exist_ok=True)
+                shutil.copy(os.path.join(d, "an", name, "results.json"), os.path.join(stored, sub, name + ".json"))
+            shutil.copy(os.path.join(stored, "ref", "ref.json"), os.path.join(stored, "ref", "ref-stationary.json"))
+            p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build, "--out", out,
+                                "--results-from", stored, "--only", "none", "ref-height"], capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            res = results(os.path.join(out, "analysis", "ref-height-series"))
+            pts = {q["label"]: q for q in res["series"]["points"]}
+            self.assertEqual(sorted(pts), ["H15-s1", "H8-s1", "ref"])
+            self.assertAlmostEqual(pts["H8-s1"]["W_top"], c * 8.0 ** (2 / 3), delta=0.05)   # the run file's
+            src = {r["label"]: r.get("stored_analysis") for r in res["runs"]}
+            self.assertEqual(src, {"H8-s1": None, "H15-s1": os.path.join(stored, "ref-height", "ref-height-H15-s1.json"),
+                                   "ref": os.path.join(stored, "ref", "ref.json")})
+            self.assertAlmostEqual(res["series"]["fits"]["no_gravity"]["slope"], 2 / 3, delta=0.02)
+            # without --results-from the series is the run files' alone: one run, no series
+            shutil.rmtree(os.path.join(out, "analysis"))
+            p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build, "--out", out,
+                                "--only", "none", "ref-height"], capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertFalse(os.path.exists(os.path.join(out, "analysis", "ref-height-series")))
 
 
 class Robust(unittest.TestCase):
@@ -304,6 +378,7 @@ class Robust(unittest.TestCase):
         cls.out = os.path.join(d, "out")
         analyze(*files, "-o", cls.out, "--figures", "series")
         cls.res = results(cls.out)
+        cls.files = files
 
     @classmethod
     def tearDownClass(cls):

@@ -80,6 +80,8 @@ def _run_section(num, figs):
     L = [f"## Run `{num['label']}`", "", f"File: `{num['path']}`; windows used: "
          f"{', '.join(num['windows_used'])} (λ = {_fmt(num['lambda_range'][0])} – "
          f"{_fmt(num['lambda_range'][1])}).", ""]
+    if num.get("stored_analysis"):
+        L += [f"Numbers as stored in `{num['stored_analysis']}` (an earlier analysis of that file), not re-analysed.", ""]
     L += _provenance_lines(num.get("provenance", []))
     if not num["complete"]:
         L += ["**Warning: the file is not marked complete (`complete` != 1).**", ""]
