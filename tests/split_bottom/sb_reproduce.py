@@ -149,6 +149,55 @@ class Reproduce(harness.TestCase):
             proc.kill()
             proc.wait()
 
+    def test_pack_and_unpack(self):
+        """--pack carries what the unfinished runs need (the newest slot and log of a run under way,
+        the finished run a run not begun starts from) and nothing else; --unpack into a new --out
+        and the run restarts from the carried slot."""
+        root = os.path.join(WORK, "carry")
+        shutil.rmtree(root, ignore_errors=True)
+        out, out2, build = (os.path.join(root, n) for n in ("out", "out2", "build"))
+
+        def touch(rel, age=0):
+            f = os.path.join(out, rel)
+            os.makedirs(os.path.dirname(f), exist_ok=True)
+            with open(f, "w") as h:
+                h.write(rel)
+            t = time.time() - age
+            os.utime(f, (t, t))
+        touch("ref-height/H8-s1/ckpt/slot-0.ckpt", age=100)   # under way: slot 1 is the newer
+        touch("ref-height/H8-s1/ckpt/slot-1.ckpt")
+        touch("ref-height/H8-s1.log")
+        touch("ref-height/H15-s1/run.h5")                      # finished: stays
+        touch("ref-height/H15-s1/ckpt/slot-0.ckpt")
+        touch("ref-prep/run.h5")                               # ref not begun starts from it
+        touch("ref-prep/ckpt/slot-0.ckpt")
+        os.makedirs(build)
+        with open(os.path.join(build, "delassus"), "w") as f:   # records its command line
+            f.write(f'#!/bin/sh\necho "$@" >> {root}/calls\n')
+        os.chmod(os.path.join(build, "delassus"), 0o755)
+        tool = ["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build]
+        pack = os.path.join(root, "carry.tar.xz")
+        only = "ref-height/H8-s1,ref-height/H15-s1,ref-height/H32-s1,ref-prep,ref"
+        p = subprocess.run([*tool, "--out", out, "--pack", pack, "--only", only, "ref-height", "ref"],
+                           capture_output=True, text=True, timeout=60)
+        check(p.returncode == 0, f"--pack exits {p.returncode}: {p.stderr}")
+        got = sorted(subprocess.run(["tar", "-tJf", pack], capture_output=True, text=True).stdout.split())
+        want = sorted(["ref-height/H8-s1/ckpt/slot-1.ckpt", "ref-height/H8-s1.log", "ref-prep/run.h5",
+                       "ref-prep/ckpt/slot-0.ckpt"])
+        check(got == want, f"packed {got}, wanted {want}")
+        check(not os.path.exists(os.path.join(root, "calls")), "--pack ran nothing")
+        p = subprocess.run([*tool, "--out", out2, "--unpack", pack, "--only", "ref-height/H8-s1", "ref-height"],
+                           capture_output=True, text=True, timeout=60)
+        check(p.returncode == 0, f"--unpack exits {p.returncode}: {p.stderr}")
+        with open(os.path.join(root, "calls")) as f:
+            calls = [shlex.split(l) for l in f]
+        check(len(calls) == 1 and calls[0][calls[0].index("-checkpoint_restart") + 1] == os.path.join(out2, "ref-height", "H8-s1", "ckpt"),
+              f"the unpacked run restarts from its slot: {calls}")
+        p = subprocess.run([*tool, "--out", out2, "--unpack", pack, "ref-height", "--only", "none"],
+                           capture_output=True, text=True, timeout=60)
+        check(p.returncode == 2 and "failed (a file there already?)" in p.stderr,
+              f"a second --unpack over the same files is refused: {p.returncode} {p.stderr}")
+
 
 if __name__ == "__main__":
     harness.main()
