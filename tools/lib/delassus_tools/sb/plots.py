@@ -407,22 +407,29 @@ def fig_transient(transient, outdir):
     return os.path.basename(_save(fig, outdir, "transient_wtop.png"))
 
 
-def fig_series_collapse(items, outdir):
-    """items: [(run, numbers, arrays)] -- W(z)/W_top against z/H for all runs."""
-    groups = [g for g in (False, True) if any(it[0].gravity == g for it in items)]
+def _used_widths(num):
+    """z, W, W_err of the heights a run's W_top conditions use (from its numbers: stored analyses too)."""
+    hs = [h for h in num["heights"] if h["used"]]
+    return (np.array([h["z"] for h in hs]), np.array([h["W"] for h in hs]),
+            np.array([h["W_err"] if h["W_err"] is not None else np.nan for h in hs]))
+
+
+def fig_series_collapse(results, outdir):
+    """results: [numbers] -- W(z)/W_top against z/H for all runs."""
+    groups = [g for g in (False, True) if any(r["parameters"]["gravity"] == g for r in results)]
     fig, axs = plt.subplots(1, len(groups), figsize=(4.0 * len(groups), 3.6), sharey=True,
                             constrained_layout=True, squeeze=False)
     axs = axs[0]
     s = np.linspace(0, 1, 200)
     for ax, grav in zip(axs, groups):
         ax.plot(s, fit.quarter_circle(s), "k-", lw=1, label="quarter circle")
-        for i, (run, num, arr) in enumerate(x for x in items if x[0].gravity == grav):
-            t, prof = num["top"], arr["prof"]
+        for i, num in enumerate(r for r in results if r["parameters"]["gravity"] == grav):
+            t, H = num["top"], num["parameters"]["H"]
             if not t:
                 continue
-            ok = prof["ok"]
-            ax.plot(run.z[ok] / run.H, prof["W"][ok] / t["W_top"], "o", ms=3, mfc="none",
-                    color=f"C{i}", label=f"{run.label} (H = {run.H:.1f})")
+            z, W, _ = _used_widths(num)
+            ax.plot(z / H, W / t["W_top"], "o", ms=3, mfc="none", color=f"C{i % 10}",
+                    label=f"{num['label']} (H = {H:.1f})")
         ax.set_xlabel(r"$z\,/\,H$")
         ax.set_title("with gravity" if grav else "no gravity")
         ax.set_xlim(0, 1.05)
@@ -449,27 +456,32 @@ def fig_series_sigma_zz(items, outdir):
     return os.path.basename(_save(fig, outdir, "series_sigma_zz.png"))
 
 
-def fig_series_width(items, opts, outdir):
-    """W(z) in R_max against z, and the top-layer profile v_y(x) with its erf fit, for all runs
-    side by side (a time-step or tolerance study reads here whether the runs agree)."""
+def fig_series_width(results, items, opts, outdir):
+    """W(z) in R_max against z for all runs (from their numbers), and the top-layer profile v_y(x)
+    with its erf fit for those whose files are read (items), side by side (a time-step or
+    tolerance study reads here whether the runs agree)."""
     fig, axs = plt.subplots(1, 2, figsize=(9.0, 3.8), constrained_layout=True)
-    for i, (run, num, arr) in enumerate(items):
-        prof, t, col = arr["prof"], num["top"], f"C{i % 10}"
-        ok = prof["ok"]
-        axs[0].errorbar(run.z[ok], prof["W"][ok], yerr=prof["W_err"][ok], fmt="o-", ms=3, lw=0.6, mfc="none",
-                        color=col, label=f"{run.label}" + (f": $W_{{top}}$ = {t['W_top']:.2f}" if t else ""))
+    col = {num["label"]: f"C{i % 10}" for i, num in enumerate(results)}
+    for num in results:
+        z, W, W_err = _used_widths(num)
+        t = num["top"]
+        axs[0].errorbar(z, W, yerr=W_err, fmt="o-", ms=3, lw=0.6, mfc="none", color=col[num["label"]],
+                        label=f"{num['label']}" + (f": $W_{{top}}$ = {t['W_top']:.2f}" if t else ""))
+    for run, num, arr in items:
+        prof, t, c = arr["prof"], num["top"], col[num["label"]]
         if not t:
             continue
         iz = t["index_top"]
         m = _occupied(run, arr["merged"], opts)[iz]
         xf = np.linspace(run.x[0], run.x[-1], 400)
-        axs[1].plot(run.x[m], arr["merged"].v[iz, m, 1], "o", ms=3, mfc="none", color=col,
+        axs[1].plot(run.x[m], arr["merged"].v[iz, m, 1], "o", ms=3, mfc="none", color=c,
                     label=f"{run.label}, z = {run.z[iz]:.1f}")
-        axs[1].plot(xf, fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", lw=1, color=col)
+        axs[1].plot(xf, fit.erf_profile(xf, prof["xc"][iz], prof["W"][iz]), "-", lw=1, color=c)
     _decorate(axs[0], r"$z$ [$R_\mathrm{max}$]", r"$W(z)$ [$R_\mathrm{max}$] (erf fit)",
               "width of the shear zone", "lower right")
     _decorate(axs[1], r"$x$ [$R_\mathrm{max}$]", r"$v_y\,/\,v_\mathrm{shear}$",
-              "top-layer profile and erf fit", "upper left")
+              "top-layer profile and erf fit" + ("" if len(items) == len(results) else " (runs read from files)"),
+              "upper left")
     return os.path.basename(_save(fig, outdir, "series_width.png"))
 
 
