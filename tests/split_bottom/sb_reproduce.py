@@ -106,14 +106,16 @@ class Reproduce(harness.TestCase):
               and all(opt(a, o) == opt(r, o) for o in ("-sb_seed", "-sb_preshear_lambda", "-sb_window_lambda"))
               and int(opt(a, "-sb_windows")) > int(opt(r, "-sb_windows")),
               f"robust/v0.2 continues ref from its checkpoint, windows {opt(r, '-sb_windows')} -> {opt(a, '-sb_windows')}")
-        # L_x 120 goes on to the ref runs' lambda 140: its own run's options, its checkpoint, the ref's windows
-        a = by_dir[os.path.join(WORK, "out", "robust", "lx120-140")][0]
-        b = by_dir[os.path.join(WORK, "out", "robust", "lx120")][0]
-        same = ("-sb_lx", "-sb_ly", "-sb_n", "-fc_atol", "-sb_seed", "-sb_v_shear", "-case_name", "-sb_preshear_lambda", "-sb_window_lambda")
-        check(opt(a, "-checkpoint_restart") == os.path.join(WORK, "out", "robust", "lx120", "ckpt")
-              and all(opt(a, o) == opt(b, o) for o in same) and opt(a, "-sb_windows") == opt(r, "-sb_windows")
-              and int(opt(a, "-sb_windows")) > int(opt(b, "-sb_windows")),
-              f"robust/lx120-140 continues robust/lx120 to the ref's {opt(r, '-sb_windows')} windows")
+        # every robustness run goes on to the ref runs' lambda 140: its own options, its checkpoint, the ref's windows
+        same = ("-sb_lx", "-sb_ly", "-sb_n", "-fc_atol", "-sb_seed", "-sb_v_shear", "-world_dt", "-case_name",
+                "-sb_preshear_lambda", "-sb_window_lambda")
+        for name in ("v5", "lx40", "ly12.5", "lx120", "ly50"):
+            a = by_dir[os.path.join(WORK, "out", "robust", name + "-140")][0]
+            b = by_dir[os.path.join(WORK, "out", "robust", name)][0]
+            check(opt(a, "-checkpoint_restart") == os.path.join(WORK, "out", "robust", name, "ckpt")
+                  and all(opt(a, o) == opt(b, o) for o in same) and opt(a, "-sb_windows") == opt(r, "-sb_windows")
+                  and int(opt(a, "-sb_windows")) > int(opt(b, "-sb_windows")),
+                  f"robust/{name}-140 continues robust/{name} to the ref's {opt(r, '-sb_windows')} windows")
         seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
         check(seeds == {"2"}, f"ref-s2 runs prepared from seed 2 (got {seeds})")
 
