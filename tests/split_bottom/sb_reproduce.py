@@ -142,6 +142,19 @@ class Reproduce(harness.TestCase):
                 "small": "stopped at its start, no checkpoint (starts again)",
                 "ref-gravity-prep": "not started", "ref-gravity": "not started"}
         check(got == want, f"--status printed\n{p.stdout}\nwanted {want}")
+        # with --results-from, a run not in --out whose stored analysis is there says so; the others as before
+        stored = os.path.join(WORK, "status-stored")
+        os.makedirs(os.path.join(stored, "ref"), exist_ok=True)
+        open(os.path.join(stored, "ref", "ref-gravity.json"), "w").close()
+        open(os.path.join(stored, "ref", "ref.json"), "w").close()
+        p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--status", "--out", out,
+                            "--results-from", stored, "ref", "small", "ref-gravity"],
+                           capture_output=True, text=True, timeout=60)
+        got = {l.split()[0]: " ".join(l.split()[1:]) for l in p.stdout.splitlines()}
+        path = os.path.join(stored, "ref", "ref-gravity.json")   # printed relative to the source tree when inside it
+        path = os.path.relpath(path, SRC) if path.startswith(os.path.join(SRC, "")) else path
+        want["ref-gravity"] = "not here; stored analysis " + path
+        check(got == want, f"--status --results-from printed\n{p.stdout}\nwanted {want}")
         # a process writing into ref (its command line names -output_dir <out>/ref), running, then paused
         # ("; true": bash would exec a lone command and lose its arguments)
         proc = subprocess.Popen(["bash", "-c", "sleep 60; true", "run", "-output_dir", os.path.join(out, "ref")])
