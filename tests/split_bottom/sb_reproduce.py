@@ -184,7 +184,7 @@ class Reproduce(harness.TestCase):
             f = os.path.join(out, rel)
             os.makedirs(os.path.dirname(f), exist_ok=True)
             with open(f, "w") as h:
-                h.write(rel)
+                h.write(rel + "\n")
             t = time.time() - age
             os.utime(f, (t, t))
         touch("ref-height/H8-s1/ckpt/slot-0.ckpt", age=100)   # under way: slot 1 is the newer
@@ -196,7 +196,7 @@ class Reproduce(harness.TestCase):
         touch("ref-prep/ckpt/slot-0.ckpt")
         os.makedirs(build)
         with open(os.path.join(build, "delassus"), "w") as f:   # records its command line
-            f.write(f'#!/bin/sh\necho "$@" >> {root}/calls\n')
+            f.write(f'#!/bin/sh\necho "$@" >> {root}/calls\necho "step 1 of the restart"\n')
         os.chmod(os.path.join(build, "delassus"), 0o755)
         tool = ["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build]
         pack = os.path.join(root, "carry.tar.xz")
@@ -216,6 +216,10 @@ class Reproduce(harness.TestCase):
             calls = [shlex.split(l) for l in f]
         check(len(calls) == 1 and calls[0][calls[0].index("-checkpoint_restart") + 1] == os.path.join(out2, "ref-height", "H8-s1", "ckpt"),
               f"the unpacked run restarts from its slot: {calls}")
+        with open(os.path.join(out2, "ref-height", "H8-s1.log")) as f:
+            log = f.read().splitlines()
+        check(len(log) == 3 and log[0] == "ref-height/H8-s1.log" and log[1].startswith("sb-reproduce: restart ")
+              and log[2] == "step 1 of the restart", f"the restart appends to the carried log: {log}")
         p = subprocess.run([*tool, "--out", out2, "--unpack", pack, "ref-height", "--only", "none"],
                            capture_output=True, text=True, timeout=60)
         check(p.returncode == 2 and "failed (a file there already?)" in p.stderr,
