@@ -58,6 +58,9 @@ public:
   // tighter one than the rest of the run); 0 keeps -fc_atol.
   virtual PetscReal solverAtol() const { return 0; }
   virtual bool endsRun() const { return false; }
+  // The fraction of its run the case has done (a shear: lambda over the lambda it ends at), for
+  // the time left in progress lines; negative where it cannot tell (a preparation runs to rest).
+  virtual double progress() const { return -1; }
   // Whether it runs on a world decomposed over several ranks (engine/decomp.hpp).
   virtual bool runsDecomposed() const { return false; }
   // A decomposed run gives the case its decomposition after build(): from then on w is the

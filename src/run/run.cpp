@@ -316,6 +316,7 @@ PetscErrorCode RunMain() {
                         st.solver().type().c_str(), out.path().c_str()));
   const double wall0 = MPI_Wtime();
   double last_progress = wall0;
+  double progress0 = -1, progress_wall0 = 0; // the case's progress at its first report, for the time left
   const PetscInt step0 = cc.step0, wall_step0 = w.step;
   StepRecord rec;
   const PetscReal fc_atol = st.solver().atol();
@@ -347,6 +348,9 @@ PetscErrorCode RunMain() {
       double left = -1;
       if (rc.steps >= 0) left = (rc.steps - (w.step - step0)) / rate;
       else if (rc.t_end > 0) left = (rc.t_end - w.t) / w.par.dt / rate;
+      else if (const double f = cs->progress(); f < 0) progress0 = -1;
+      else if (progress0 < 0) progress0 = f, progress_wall0 = now;
+      else if (f > progress0) left = (1 - f) * (now - progress_wall0) / (f - progress0);
       const std::string stage = cs->status().empty() ? "" : " [" + cs->status() + "]";
       PetscCall(PetscPrintf(PETSC_COMM_WORLD,
                             "step %7" PetscInt_FMT "%s t %.5f s lambda %.3f contacts %6" PetscInt_FMT

@@ -130,7 +130,7 @@ class Reproduce(harness.TestCase):
         open(os.path.join(out, "ref", "ckpt", "slot-0.ckpt"), "w").close()
         with open(os.path.join(out, "ref.log"), "w") as f:
             f.write("step     100 [preshear] t 0.2 s lambda 2.800 contacts 9 fc it 3 res 1e-5 | 2 steps/s\n"
-                    "step     136 [preshear] t 0.27 s lambda 3.808 contacts 9 fc it 3 res 1e-5 | 2 steps/s\n")
+                    "step     136 [preshear] t 0.27 s lambda 3.808 contacts 9 fc it 3 res 1e-5 | 2 steps/s, left 4200 s\n")
         with open(os.path.join(out, "small.log"), "w") as f:
             f.write("split_bottom: 2000 grains\n")
         p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--status", "--build",
@@ -159,7 +159,7 @@ class Reproduce(harness.TestCase):
         # ("; true": bash would exec a lone command and lose its arguments)
         proc = subprocess.Popen(["bash", "-c", "sleep 60; true", "run", "-output_dir", os.path.join(out, "ref")])
         try:
-            for sig, state in ((None, "running: step 136, lambda 3.808"),
+            for sig, state in ((None, "running: step 136, lambda 3.808, left 4200 s"),   # the time left while it runs
                                (signal.SIGSTOP, f"paused (SIGSTOP; kill -CONT {proc.pid}): step 136, lambda 3.808")):
                 if sig:
                     proc.send_signal(sig)

@@ -23,8 +23,12 @@ from sbtest import PREP, TINY, WORK, run, timeseries
 class Shear(harness.TestCase):
     def test_shear(self):
         d = os.path.join(WORK, "shear")
-        run(d, ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-output_dir", "out",
-                "-output_snapshot_every", "60"])
+        _, log = run(d, ["-options_file_yaml", TINY, "-checkpoint_restart", f"{PREP}/ckpt", "-output_dir", "out",
+                         "-output_snapshot_every", "60", "-run_progress_seconds", "1e-9"])
+        # a progress line every step: from the shear's second on, each tells the time left (from lambda)
+        lines = [l for l in log.splitlines() if l.startswith("step ") and "[done]" not in l]
+        check(len(lines) > 300 and all(", left " in l for l in lines[1:]) and ", left " not in lines[0],
+              f"{len(lines)} progress lines, the time left in all but the first: {lines[:2]} ... {lines[-1:]}")
         path = f"{d}/out/run.h5"
         ts = timeseries(path)
         lx, ly, p, v = 0.016, 0.006, 500.0, 0.007

@@ -253,6 +253,10 @@ public:
     }
   }
   bool endsRun() const override { return true; }
+  double progress() const override {
+    if (stage_ != preshear && stage_ != measure) return -1;
+    return lambda_ / (p_.preshear_lambda + p_.windows * p_.window_lambda);
+  }
   PetscReal solverAtol() const override { return stage_ <= settle ? p_.prepare_fc_atol : 0; }
 
 private:
