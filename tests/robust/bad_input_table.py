@@ -183,6 +183,12 @@ CASES = [
     ("never at rest", "delassus",
      ["-options_file_yaml", COLLISION, "-run_steps", "-1", "-run_until_rest", "-run_rest_velocity", "1e-12",
       "-run_rest_max_steps", "30"], ["-run_until_rest: not at rest after 30 steps", "-run_rest_max_steps"], None),
+    # A split-bottom stage that never rests names its bounds and the preparation tolerance (the
+    # solver's error can hold the grains' speed above the bound).
+    ("stage never at rest", "delassus",
+     ["-options_file_yaml", TINY, "-sb_rest_grain_velocity", "1e-12", "-sb_rest_max_steps", "202"],
+     ["the compress stage did not come to rest within 202 steps", "-sb_rest_grain_velocity 1e-12",
+      "-sb_prepare_fc_atol (now "], None),
     # Output directories and checkpoints.
     ("output dir holding a finished run", "delassus", ["-options_file_yaml", COLLISION, "-output_dir", "@F"],
      ["holds another run's files", "run.h5", "-output_overwrite", "-checkpoint_restart"],

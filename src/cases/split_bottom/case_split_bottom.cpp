@@ -133,12 +133,17 @@ public:
         rest_ = std::fabs(vp) < p_.rest_piston_velocity && ferr < p_.rest_force_tol && block_vmax_ < p_.rest_grain_velocity;
         last_vp_ = vp, last_ferr_ = ferr, last_vmax_ = block_vmax_;
         block_steps_ = 0;
+        char atol[32] = "0: -fc_atol";
+        if (p_.prepare_fc_atol > 0) std::snprintf(atol, sizeof atol, "%g", p_.prepare_fc_atol);
         PetscCheck(rest_ || stage_steps_ <= p_.rest_max_steps, PETSC_COMM_WORLD, PETSC_ERR_NOT_CONVERGED,
                    "split_bottom: the %s stage did not come to rest within %" PetscInt_FMT
                    " steps (last block: mean piston velocity %.3g m/s, force error %.3g, max v_rms %.3g m/s; "
-                   "-sb_rest_piston_velocity %g, -sb_rest_force_tol %g, -sb_rest_grain_velocity %g, -sb_rest_max_steps)",
+                   "-sb_rest_piston_velocity %g, -sb_rest_force_tol %g, -sb_rest_grain_velocity %g, -sb_rest_max_steps); "
+                   "a v_rms held just above its bound can be the solver's error, which a tighter -sb_prepare_fc_atol "
+                   "(now %s) lowers",
                    stage_ == compress ? "compress" : "settle", p_.rest_max_steps, vp, ferr, block_vmax_,
-                   p_.rest_piston_velocity, p_.rest_force_tol, p_.rest_grain_velocity);
+                   p_.rest_piston_velocity, p_.rest_force_tol, p_.rest_grain_velocity,
+                   atol);
       }
     } else if (stage_ == measure) {
       fields_.addStep(w, grains(w));
