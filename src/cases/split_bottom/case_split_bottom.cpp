@@ -148,7 +148,7 @@ public:
     } else if (stage_ == measure) {
       fields_.addStep(w, grains(w));
       hsum_ += h * w.par.dt;
-      const double end = p_.preshear_lambda + (window_ + 1) * p_.window_lambda;
+      const double end = windowEnd(window_);
       if (lambda_ >= end - 1e-9) PetscCall(closeWindow(w, out));
     }
     PetscFunctionReturn(PETSC_SUCCESS);
@@ -222,7 +222,7 @@ public:
   // A finished run given more -sb_windows: the next window starts at its end.
   PetscErrorCode continueMeasuring(World *w) {
     PetscFunctionBeginUser;
-    const double end = p_.preshear_lambda + (window_ + 1) * p_.window_lambda;
+    const double end = windowEnd(window_);
     PetscCheck(end > lambda_ + 0.5 * p_.window_lambda, PETSC_COMM_WORLD, PETSC_ERR_ARG_INCOMP,
                "split_bottom: the checkpoint ended at lambda %g after %" PetscInt_FMT " windows; with "
                "-sb_preshear_lambda %g and -sb_window_lambda %g window %" PetscInt_FMT " would end at lambda %g: "
@@ -260,8 +260,10 @@ public:
   bool endsRun() const override { return true; }
   double progress() const override {
     if (stage_ != preshear && stage_ != measure) return -1;
-    return lambda_ / (p_.preshear_lambda + p_.windows * p_.window_lambda);
+    return lambda_ / windowEnd(p_.windows - 1);
   }
+  // The lambda at which measuring window k ends.
+  double windowEnd(PetscInt k) const { return p_.preshear_lambda + (k + 1) * p_.window_lambda; }
   PetscReal solverAtol() const override { return stage_ <= settle ? p_.prepare_fc_atol : 0; }
 
 private:
