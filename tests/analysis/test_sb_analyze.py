@@ -315,6 +315,14 @@ class Series(unittest.TestCase):
         self.assertLess(abs(top["qc_rms"] / want - 1), 0.1, (top["qc_rms"], want))
 
 
+def no_simulator(build):
+    """A build folder whose delassus fails: sb-reproduce may analyse, nothing may run."""
+    os.makedirs(build)
+    with open(os.path.join(build, "delassus"), "w") as f:
+        f.write("#!/bin/sh\nexit 1\n")
+    os.chmod(os.path.join(build, "delassus"), 0o755)
+
+
 class StoredSeries(unittest.TestCase):
     """tools/sb-reproduce --results-from: a W_top(H) series whose runs are partly in --out (run
     files) and partly stored analyses (made elsewhere); a stored analysis of a run that is in --out,
@@ -324,10 +332,7 @@ class StoredSeries(unittest.TestCase):
         with tempfile.TemporaryDirectory() as d:
             c = 6.0 / 25.6 ** (2 / 3)
             out, stored, build = (os.path.join(d, n) for n in ("out", "stored", "build"))
-            os.makedirs(build)
-            with open(os.path.join(build, "delassus"), "w") as f:   # nothing may run
-                f.write("#!/bin/sh\nexit 1\n")
-            os.chmod(os.path.join(build, "delassus"), 0o755)
+            no_simulator(build)
             here = os.path.join(out, "ref-height", "H8-s1", "run.h5")
             os.makedirs(os.path.dirname(here))
             sb_synthetic.write_run(here, H=8.0, W_top=c * 8.0 ** (2 / 3), n_windows=2, seed=51)
@@ -359,6 +364,47 @@ class StoredSeries(unittest.TestCase):
                                 "--only", "none", "ref-height"], capture_output=True, text=True)
             self.assertEqual(p.returncode, 0, p.stderr)
             self.assertFalse(os.path.exists(os.path.join(out, "analysis", "ref-height-series")))
+
+
+    def test_both_height_sets_in_one_analysis(self):
+        """ref-height and ref-height-gravity name their runs alike (H8-s1 in each): analysed together
+        (sb-reproduce's ref-height-ratio) each label gets its set's name, and the gravity ratio comes
+        per height. One run given twice is still refused."""
+        with tempfile.TemporaryDirectory() as d:
+            c = 6.0 / 25.6 ** (2 / 3)
+            out, stored, build = (os.path.join(d, n) for n in ("out", "stored", "build"))
+            no_simulator(build)
+            for k, (sub, H, g) in enumerate([(s, H, s.endswith("gravity")) for s in ("ref-height", "ref-height-gravity")
+                                             for H in (8.0, 15.0)]):
+                f = os.path.join(out, sub, f"H{H:g}-s1", "run.h5")
+                os.makedirs(os.path.dirname(f))
+                sb_synthetic.write_run(f, H=H, W_top=c * H ** (2 / 3) / (1.2 if g else 1.0), gravity=g,
+                                       n_windows=2, seed=60 + k)
+            # H 15 with gravity as a stored analysis of the run, its file moved away from --out
+            moved = os.path.join(d, "elsewhere", "ref-height-gravity", "H15-s1", "run.h5")
+            os.makedirs(os.path.dirname(moved))
+            shutil.move(os.path.join(out, "ref-height-gravity", "H15-s1", "run.h5"), moved)
+            analyze(moved, "-o", os.path.join(d, "an"), "--figures", "none")
+            os.makedirs(os.path.join(stored, "ref-height"))
+            js = os.path.join(stored, "ref-height", "ref-height-gravity-H15-s1.json")
+            shutil.copy(os.path.join(d, "an", "results.json"), js)
+            p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build, "--out", out,
+                                "--results-from", stored, "--only", "none", "ref-height", "ref-height-gravity"],
+                               capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            for sub in ("ref-height", "ref-height-gravity"):   # each set alone keeps the run names
+                pts = results(os.path.join(out, "analysis", f"{sub}-series"))["series"]["points"]
+                self.assertEqual(sorted(q["label"] for q in pts), ["H15-s1", "H8-s1"])
+            res = results(os.path.join(out, "analysis", "ref-height-ratio"))
+            self.assertEqual(sorted(q["label"] for q in res["series"]["points"]),
+                             ["ref-height-H15-s1", "ref-height-H8-s1", "ref-height-gravity-H15-s1", "ref-height-gravity-H8-s1"])
+            per = res["series"]["gravity_ratio"]["per_height"]
+            self.assertEqual([round(q["H"]) for q in per], [8, 15])
+            for q in per:
+                self.assertAlmostEqual(q["ratio"], 1.2, delta=0.015)
+                self.assertIsNone(q["ratio_err"])          # one seed per height: no spread to give one
+            p = analyze(js, js, "-o", os.path.join(d, "twice"), "--figures", "none", expect=2)
+            self.assertIn("(one run given twice?)", p.stderr)
 
 
 class Robust(unittest.TestCase):
@@ -561,6 +607,40 @@ class PowerLawShape(unittest.TestCase):
         x = lh - lh.mean()
         A = np.stack([x * x, x, np.ones_like(x)], axis=1)
         return math.sqrt(2 * self.D ** 2 * np.linalg.inv(A.T @ A)[0, 0])
+
+
+class HeightRatio(unittest.TestCase):
+    """The gravity ratio per height from each height's seeds: closed-form geometric means and the
+    pooled seed variance of log W, against the pairing of single runs."""
+
+    def points(self, gravity, heights_W):
+        return [dict(label=f"{'g' if gravity else 'n'}{k}", H=h, W_top=w, W_top_err=0.01, gravity=gravity)
+                for k, (h, w) in enumerate(heights_W)]
+
+    def test_ratio_of_the_seed_means(self):
+        from delassus_tools.sb import fit
+        nog = self.points(False, [(8.0, 3.0), (8.2, 3.3), (24.0, 6.0), (24.3, 6.6), (40.0, 9.0)])
+        yes = self.points(True, [(8.1, 2.5), (8.0, 2.7), (24.2, 5.0), (39.5, 7.0), (39.8, 7.7)])
+        per = fit.gravity_ratio(nog + yes, 0.05)["per_height"]
+        self.assertEqual([p["runs"] for p in per], [[2, 2], [2, 1], [1, 2]])
+        s2n = np.var(np.log([3.0, 3.3]), ddof=1) / 2 + np.var(np.log([6.0, 6.6]), ddof=1) / 2
+        s2g = np.var(np.log([2.5, 2.7]), ddof=1) / 2 + np.var(np.log([7.0, 7.7]), ddof=1) / 2
+        want = [(math.sqrt(8.0 * 8.2), math.sqrt(8.1 * 8.0), math.sqrt(3.0 * 3.3 / (2.5 * 2.7)), (2, 2)),
+                (math.sqrt(24.0 * 24.3), 24.2, math.sqrt(6.0 * 6.6) / 5.0, (2, 1)),
+                (40.0, math.sqrt(39.5 * 39.8), 9.0 / math.sqrt(7.0 * 7.7), (1, 2))]
+        for p, (h, hg, r, (a, b)) in zip(per, want):
+            self.assertAlmostEqual(p["H"], h, places=9)
+            self.assertAlmostEqual(p["H_gravity"], hg, places=9)
+            self.assertAlmostEqual(p["ratio"], r, places=9)
+            self.assertAlmostEqual(p["ratio_err"], r * math.sqrt(s2n / a + s2g / b), places=9)
+
+    def test_heights_without_a_partner_and_without_seeds(self):
+        from delassus_tools.sb import fit
+        per = fit.gravity_ratio(self.points(False, [(8.0, 3.0), (15.0, 4.5)])
+                                + self.points(True, [(8.2, 2.5), (24.0, 5.0)]), 0.05)["per_height"]
+        self.assertEqual(len(per), 1)               # 15 has no gravity height within 5 %
+        self.assertAlmostEqual(per[0]["ratio"], 1.2, places=12)
+        self.assertTrue(math.isnan(per[0]["ratio_err"]))   # no height with two runs: no seed spread
 
 
 class Report(unittest.TestCase):

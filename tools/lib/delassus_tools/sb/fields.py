@@ -280,13 +280,29 @@ def default_label(path):
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
 
 
-def unique_labels(paths):
-    labels, seen = [], {}
-    for p in paths:
-        lab = default_label(p)
-        seen[lab] = seen.get(lab, 0) + 1
-        labels.append(lab if seen[lab] == 1 else f"{lab}-{seen[lab]}")
-    return labels
+def _set_of(path):
+    """The folder a run's own lies in (sb-reproduce's <set>/<run>/run.h5), or the file's folder."""
+    d = os.path.dirname(os.path.abspath(path))
+    if os.path.splitext(os.path.basename(path))[0] == "run":
+        d = os.path.dirname(d)
+    return os.path.basename(d)
+
+
+def run_labels(entries):
+    """Labels for runs given as (label, run path, source) -- source the file named on the command
+    line (the run file or a stored results.json). A label shared by runs of different sets becomes
+    <set>-<label> (ref-height/H8-s1 and ref-height-gravity/H8-s1: ref-height-H8-s1 and
+    ref-height-gravity-H8-s1); one shared within a set is one run given twice (SBInputError)."""
+    by_label = {}
+    for lab, path, src in entries:
+        by_label.setdefault(lab, []).append((_set_of(path), src))
+    for lab, where in by_label.items():
+        for k, (s, src) in enumerate(where):
+            for s2, src2 in where[:k]:
+                if s == s2:
+                    raise SBInputError(f"{src}: run label {lab} is also {src2}'s (one run given twice?)")
+    return [lab if len(by_label[lab]) == 1 else re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{_set_of(path)}-{lab}")
+            for lab, path, _ in entries]
 
 
 def merge_windows(windows, name=None):

@@ -529,6 +529,30 @@ def relaxation(lam, W, W_err=None):
                 rms_residual=float(np.sqrt(np.mean(res ** 2))))
 
 
+def height_ratios(nog, yes, h_match):
+    """W_top without / with gravity per height: each set's runs grouped into heights (the seeds of
+    one height, _height_groups), the ratio of the two heights' mean log W where their mean H agree
+    within h_match (relative). Its error from each set's seed variance of log W, as the local slopes
+    have it (nan when a set has no height with two runs): a pairing of single runs would carry the
+    seed-to-seed scatter of both without saying so."""
+    if not nog or not yes:
+        return []
+    sets = []
+    for grp in (nog, yes):
+        lh = np.log([r["H"] for r in grp])
+        x, m, n, s2 = _height_means(lh, np.log([r["W_top"] for r in grp]))
+        sets.append((np.exp(x), m, n, s2))
+    (Hn, mn, nn, s2n), (Hg, mg, ng, s2g) = sets
+    out = []
+    for k, h in enumerate(Hn):
+        j = int(np.argmin(np.abs(Hg - h)))
+        if abs(Hg[j] - h) <= h_match * h:
+            ratio = math.exp(mn[k] - mg[j])
+            out.append(dict(H=float(h), H_gravity=float(Hg[j]), runs=[int(nn[k]), int(ng[j])], ratio=ratio,
+                            ratio_err=ratio * math.sqrt(s2n / nn[k] + s2g / ng[j])))
+    return out
+
+
 def gravity_ratio(series, h_match):
     """W_top without / with gravity for pairs of runs whose H agree within h_match (relative);
     also the ratio of the prefactors of fits with the slope fixed at 2/3."""
@@ -542,7 +566,7 @@ def gravity_ratio(series, h_match):
             err = ratio * math.hypot(a["W_top_err"] / a["W_top"], best["W_top_err"] / best["W_top"])
             pairs.append(dict(run=a["label"], run_gravity=best["label"], H=a["H"],
                               H_gravity=best["H"], ratio=ratio, ratio_err=err))
-    out = dict(pairs=pairs)
+    out = dict(pairs=pairs, per_height=height_ratios(nog, yes, h_match))
     if pairs:
         out["mean_ratio"] = float(np.mean([p["ratio"] for p in pairs]))
     if nog and yes:

@@ -249,6 +249,12 @@ def _series_section(series, figs):
               f"Mean ratio: {_fmt(gr.get('mean_ratio'))}.", ""]
     else:
         L += ["No pair of runs without/with gravity at equal H.", ""]
+    if gr.get("per_height"):
+        L += ["W_top without / with gravity per height, from each height's seeds (geometric mean; the "
+              "error from the seed spread, as the local slopes):", "",
+              _table(["H", "H (gravity)", "runs", "ratio"],
+                     [[_fmt(p["H"]), _fmt(p["H_gravity"]), " + ".join(map(str, p["runs"])),
+                       _pm(p["ratio"], p["ratio_err"])] for p in gr["per_height"]]), ""]
     if "ratio_fixed_slope_2_3" in gr:
         L += [f"Ratio of the prefactors of fits with the slope fixed at 2/3: "
               f"{_fmt(gr['ratio_fixed_slope_2_3'])}.", ""]
