@@ -95,7 +95,7 @@ def write_run(path, *, lx=80.0, ly=25.0, H=25.6, W_top=6.0, xc=40.3, dx=1.0, dz=
         if not with_fields:
             return truth
         fg = h.create_group("fields")
-        for k, v in dict(lx=lx * R, ly=ly * R, r_max=R, v_shear=VS, gravity=int(gravity),
+        for k, v in dict(lx=lx * R, ly=ly * R, r_max=R, r_min=0.8 * R, v_shear=VS, gravity=int(gravity),
                          pressure=pressure, H=H_attr * R, density=density, n_grains=1234).items():
             fg.attrs[k] = v
         fg["x"] = x * R

@@ -155,6 +155,24 @@ class Recovery(unittest.TestCase):
         self.assertLess(abs(s["packing_fraction_from_slope"] - 0.6), 0.006)
         self.assertLess(abs(s["at_H"] - 25.0), 2.0)
 
+    def test_inertial_number(self):
+        """I = gamma_dot d / sqrt(P / rho_s) from the truth's W(z) and sigma_zz(z) at the heights the
+        analysis reports (d = 1.8 R_max, radii 0.8-1 R_max)."""
+        for r, t in ((self.r0, self.t0), (self.r1, self.t1)):
+            inert = r["inertial"]
+            self.assertGreater(inert["heights"], 10)
+            self.assertAlmostEqual(inert["d_mean_m"], 1.8 * sb_synthetic.R, places=12)
+            for z, I in ((inert["z_mid"], inert["I_mid"]), (inert["z_top"], inert["I_top"])):
+                W = sb_synthetic.width_profile(z, t["H"], t["W_top"]) * sb_synthetic.R
+                P = t["pressure"] - t["sigma_zz_slope_Pa_per_m"] * (t["H"] - z) * sb_synthetic.R
+                want = sb_synthetic.VS * math.sqrt(2 / math.pi) / W * 1.8 * sb_synthetic.R / math.sqrt(P / 2400.0)
+                self.assertLess(abs(I / want - 1), 0.03, (z, I, want))
+            self.assertLessEqual(inert["I_min"], min(inert["I_mid"], inert["I_top"]))
+            self.assertGreaterEqual(inert["I_max"], max(inert["I_mid"], inert["I_top"]))
+            self.assertLess(abs(inert["z_mid"] - 0.5 * t["H"]), 1.0)
+        # with gravity the top is at the piston's 25 Pa, without at 500: I there differs by ~sqrt(20)
+        self.assertGreater(self.r1["inertial"]["I_top"] / self.r0["inertial"]["I_top"], 4.0)
+
     def test_stress_ratio_and_angle(self):
         for r, t in ((self.r0, self.t0), (self.r1, self.t1)):
             st = r["stress"]
@@ -294,6 +312,10 @@ class Series(unittest.TestCase):
             a, b = res["series"]["fits"][name], self.res["series"]["fits"][name]
             self.assertEqual((a["n"], a["slope"], a.get("slope_bootstrap_err")), (b["n"], b["slope"], b.get("slope_bootstrap_err")))
         self.assertEqual(res["series"]["gravity_ratio"], self.res["series"]["gravity_ratio"])
+        # the inertial numbers of a stored analysis are those of its run file (made from the numbers)
+        self.assertEqual([(q["label"], q["I_mid"], q["I_top"]) for q in res["series"]["points"]],
+                         [(q["label"], q["I_mid"], q["I_top"]) for q in self.res["series"]["points"]])
+        self.assertTrue(all(q["I_mid"] > 0 for q in res["series"]["points"]))
         self.assertEqual(sorted(r["label"] for r in res["runs"] if r.get("stored_analysis")),
                          sorted(os.path.splitext(os.path.basename(f))[0] for f in self.files[3:]))
         self.assertEqual(len(res["figures"]["series"]), 4)   # the field figures from the run files

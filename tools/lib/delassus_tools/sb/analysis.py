@@ -152,6 +152,7 @@ def analyze_run(run, opts):
     )
     arrays = dict(merged=merged, last=run.windows[-1], prof=prof, szz=szz, maps=maps, sel=sel,
                   window_profiles=wprofs)
+    numbers["inertial"] = fit.inertial_numbers(clean(numbers))
     return clean(numbers), arrays
 
 
@@ -162,8 +163,10 @@ def analyze_series(results, h_match):
         t = r["top"]
         if t and t.get("W_top"):
             par = r["parameters"]
+            inert = fit.inertial_numbers(r) or {}   # from the numbers: stored analyses have it too
             pts.append(dict(label=r["label"], H=par["H"], W_top=t["W_top"], W_top_err=t["W_top_err"] or 0.0,
-                            gravity=par["gravity"], lx=par["lx"], ly=par["ly"], v_shear=par["v_shear_m_per_s"]))
+                            gravity=par["gravity"], lx=par["lx"], ly=par["ly"], v_shear=par["v_shear_m_per_s"],
+                            I_top=inert.get("I_top"), I_mid=inert.get("I_mid")))
     out = dict(points=pts, fits={})
     for grav, name in ((False, "no_gravity"), (True, "gravity")):
         grp = [p for p in pts if p["gravity"] == grav]

@@ -292,6 +292,35 @@ def sigma_zz_profile(x, z, win, lx, H, opts, r_max, g, gravity, density, pressur
     return out
 
 
+def inertial_numbers(num):
+    """The inertial number I = gamma_dot d / sqrt(P / rho_s) of the zone at each used height, from a
+    run's numbers (so a stored analysis gives it as well as a run file): gamma_dot the erf
+    profile's central rate v_shear sqrt(2/pi) / W(z), P the sigma_zz line fit at the symmetry plane
+    at that z, d the mean grain diameter r_min + r_max (radii uniform), rho_s the grain density.
+    It is the measure of a rate effect: dense flow is rate-independent for I well below 1e-2.
+    Returns I at the top (the highest used height where the fit's P > 0), at the used height
+    nearest H/2 and its range; None without W(z), a stress fit or r_min."""
+    par, fa = num["parameters"], num.get("file_attributes") or {}
+    f = (num.get("sigma_zz") or {}).get("fit")
+    r_min, rho = fa.get("r_min"), par.get("density")
+    if not f or not r_min or not rho or not num.get("heights"):
+        return None
+    d = r_min + par["r_max_m"]
+    rows = []
+    for h in num["heights"]:
+        P = f["intercept"] + f["slope"] * h["z"]
+        if h["used"] and h["W"] and P > 0:
+            rate = par["v_shear_m_per_s"] * math.sqrt(2 / math.pi) / (h["W"] * par["r_max_m"])
+            rows.append((h["z"], P, rate * d / math.sqrt(P / rho)))
+    if not rows:
+        return None
+    top = max(rows)
+    mid = min(rows, key=lambda r: abs(r[0] - 0.5 * par["H"]))
+    I = [r[2] for r in rows]
+    return dict(I_top=top[2], z_top=top[0], P_top_Pa=top[1], I_mid=mid[2], z_mid=mid[0], P_mid_Pa=mid[1],
+                I_min=min(I), I_max=max(I), d_mean_m=d, heights=len(rows))
+
+
 # ----------------------------------------------------------------------------- mass field
 
 def mass_balance(x, z, win, H, density, ly, r_max, grain_mass, n_grains):

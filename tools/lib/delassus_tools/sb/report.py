@@ -26,6 +26,9 @@ DEFINITIONS = {
     "orthogonal": "|(v_x, v_z)|/v_shear over cells with mass >= mass_frac x the median cell; the "
                   "fall merges consecutive windows in groups of 1, 2, 4, ... (mass and Δλ "
                   "weighted) and reports the mean over groups of the maximum.",
+    "inertial number": "I = gamma_dot d / sqrt(P / rho_s) per used height: gamma_dot = v_shear "
+                       "sqrt(2/pi) / W (the erf profile's central rate), P the sigma_zz line fit at z, "
+                       "d = r_min + r_max, rho_s the grain density.",
     "sigma_zz": "mean of sigma_zz over the columns with |x - L_x/2| <= central_width, linear fit "
                 "over rows with at least sigma_row_fill of a median row's mass (compression "
                 "positive; with gravity rho_bulk = -(d sigma_zz/dz)/g).",
@@ -150,6 +153,11 @@ def _run_section(num, figs):
         for k in ("packing_fraction_from_slope", "packing_fraction_mass_field"):
             if k in sz:
                 rows += [[k.replace("_", " "), _fmt(sz[k]), ""]]
+    inert = num.get("inertial")
+    if inert:
+        rows += [[f"inertial number I at z = {_fmt(inert['z_mid'], 3)} (≈ H/2), at the top z = {_fmt(inert['z_top'], 3)}",
+                  f"{_fmt(inert['I_mid'], 3)}, {_fmt(inert['I_top'], 3)} (range {_fmt(inert['I_min'], 3)}–{_fmt(inert['I_max'], 3)})",
+                  f"σ_zz fit there {_fmt(inert['P_mid_Pa'], 3)}, {_fmt(inert['P_top_Pa'], 3)} Pa; rate-independent for I ≪ 1e-2"]]
     mf = num.get("mass_field") or {}
     if mf.get("ratio") is not None:
         rows += [["mass field summed / grains' mass", _fmt(mf["ratio"], 10), "1: every grain centre on the grid"]]
@@ -204,9 +212,11 @@ def _run_section(num, figs):
 
 def _series_section(series, figs):
     L = ["## Several runs: W_top against H", "",
-         _table(["run", "gravity", "L_x × L_y [R_max]", "v_shear [m/s]", "H [R_max]", "W_top [R_max]"],
+         _table(["run", "gravity", "L_x × L_y [R_max]", "v_shear [m/s]", "H [R_max]", "W_top [R_max]",
+                 "inertial number I at H/2, top"],
                 [[p["label"], p["gravity"], f"{_fmt(p.get('lx'))} × {_fmt(p.get('ly'))}", p.get("v_shear"), p["H"],
-                  _pm(p["W_top"], p["W_top_err"])] for p in series["points"]]), ""]
+                  _pm(p["W_top"], p["W_top_err"]), f"{_fmt(p.get('I_mid'), 2)}, {_fmt(p.get('I_top'), 2)}"]
+                 for p in series["points"]]), ""]
     rows = []
     for name, f in series["fits"].items():
         rows.append([name.replace("_", " "),
