@@ -297,11 +297,14 @@ def fig_stress(run, num, arr, opts, outdir):
 
 def fig_series_wtop(series, outdir):
     local = {n: f["local_slopes"] for n, f in series["fits"].items() if f and f.get("local_slopes")}
+    ratios = (series.get("gravity_ratio") or {}).get("per_height") or []
+    panels = 1 + bool(local) + bool(ratios)
+    fig, axes = plt.subplots(1, panels, figsize=(5.0 * panels, 4.0), squeeze=False)
+    ax, rest = axes[0][0], list(axes[0][1:])
     if local:
-        fig, (ax, axs) = plt.subplots(1, 2, figsize=(10.0, 4.0))
-        _local_slopes_panel(axs, local)
-    else:
-        fig, ax = plt.subplots(figsize=(5.0, 4.0))
+        _local_slopes_panel(rest.pop(0), local)
+    if ratios:
+        _ratio_panel(rest.pop(0), ratios)
     for grav, name, mk in ((False, "no_gravity", "o"), (True, "gravity", "s")):
         pts = [p for p in series["points"] if p["gravity"] == grav]
         if not pts:
@@ -351,6 +354,23 @@ def _local_slopes_panel(ax, local):
     _decorate(ax, r"filling height $H$ [$R_\mathrm{max}$] (between neighbouring heights)",
               r"local slope $d\log W_\mathrm{top} / d\log H$",
               "local slopes (error from the seeds' spread)", "best", "both")
+
+
+def _ratio_panel(ax, per):
+    """W_top without / with gravity per height against the paper's 1.2 +- 0.1."""
+    H = [math.sqrt(p["H"] * p["H_gravity"]) for p in per]
+    err = [p["ratio_err"] if p["ratio_err"] is not None and math.isfinite(p["ratio_err"]) else 0.0 for p in per]
+    ax.axhspan(1.1, 1.3, color="0.85", label="paper: 1.2 ± 0.1")
+    ax.errorbar(H, [p["ratio"] for p in per], yerr=err, fmt="D", color="C2", capsize=2,
+                label="seed means per height")
+    for h, p in zip(H, per):
+        ax.annotate(" + ".join(map(str, p["runs"])), (h, p["ratio"]), textcoords="offset points",
+                    xytext=(4, 4), fontsize=7, color="0.3")
+    ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.xaxis.set_minor_formatter(matplotlib.ticker.FormatStrFormatter("%g"))
+    _decorate(ax, r"filling height $H$ [$R_\mathrm{max}$]", r"$W_\mathrm{top}$ without / with gravity",
+              "gravity ratio (runs per height: no g + g)", "best", "both")
 
 
 ROBUST_AXES = (("lx", r"$L_x$ [$R_\mathrm{max}$]", "system width (cf. the paper's Fig. 10a)"),
