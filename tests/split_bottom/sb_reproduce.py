@@ -116,6 +116,22 @@ class Reproduce(harness.TestCase):
                   and all(opt(a, o) == opt(b, o) for o in same) and opt(a, "-sb_windows") == opt(r, "-sb_windows")
                   and int(opt(a, "-sb_windows")) > int(opt(b, "-sb_windows")),
                   f"robust/{name}-140 continues robust/{name} to the ref's {opt(r, '-sb_windows')} windows")
+        # the tallest cell's seed 1 goes on to lambda 160: the series run's options and checkpoint, more windows
+        for g in ("ref-height", "ref-height-gravity"):
+            a = by_dir[os.path.join(WORK, "out", g, "H40-s1-160")][0]
+            b = by_dir[os.path.join(WORK, "out", g, "H40-s1")][0]
+            def rest(c, drop=("-sb_windows", "-checkpoint_restart", "-output_dir", "-checkpoint_dir")):
+                out, i = [], 0
+                while i < len(c):
+                    if c[i] in drop:
+                        i += 2
+                    else:
+                        out.append(c[i])
+                        i += 1
+                return out
+            check(opt(a, "-checkpoint_restart") == os.path.join(WORK, "out", g, "H40-s1", "ckpt")
+                  and rest(a) == rest(b) and (int(opt(b, "-sb_windows")), int(opt(a, "-sb_windows"))) == (4, 8),
+                  f"{g}/H40-s1-160 continues {g}/H40-s1 with its options to 8 windows: {shlex.join(a)}")
         seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
         check(seeds == {"2"}, f"ref-s2 runs prepared from seed 2 (got {seeds})")
 
