@@ -266,6 +266,11 @@ class Series(unittest.TestCase):
         self.assertAlmostEqual(f["no_gravity"]["slope"], 2 / 3, delta=0.01)
         self.assertEqual(f["no_gravity"]["n"], 4)
         self.assertAlmostEqual(f["gravity"]["slope"], 2 / 3, delta=0.02)
+        # W(z) is the quarter circle of amplitude W_top: the amplitude's power law is the same
+        amp = self.res["series"]["fits_circle_amplitude"]
+        self.assertAlmostEqual(amp["no_gravity"]["slope"], 2 / 3, delta=0.01)
+        self.assertAlmostEqual(amp["gravity"]["slope"], 2 / 3, delta=0.02)
+        self.assertEqual(amp["no_gravity"]["n"], 4)
         local = f["no_gravity"]["local_slopes"]
         np.testing.assert_allclose([s["H_lo"] for s in local], [12.0, 18.0, 25.6], rtol=1e-12)
         for s in local:   # one run per height: no seed spread to give an error
@@ -621,6 +626,19 @@ class PowerLawShape(unittest.TestCase):
         self.assertAlmostEqual(f["curvature"]["c"], 0.3, places=9)
         self.assertAlmostEqual(f["curvature"]["c_err"], self.ols_c_err(), places=9)
         self.assertGreater(f["curvature"]["c"], 3 * f["curvature"]["c_err"])
+
+    def test_amplitude_has_its_own_power_law(self):
+        """analyze_series fits the quarter-circle amplitude apart from W_top: W_top ∝ H^0.5 and
+        amplitude ∝ H^0.7 give those two slopes."""
+        from delassus_tools.sb import analysis
+        runs = [dict(label=f"H{h:g}", top=dict(W_top=0.9 * h ** 0.5, W_top_err=0.01, W_top_circle_fit=0.5 * h ** 0.7),
+                     parameters=dict(H=h, gravity=False, lx=80.0, ly=25.0, v_shear_m_per_s=0.007, r_max_m=1e-3,
+                                     density=2400.0))
+                for h in self.HEIGHTS]
+        res = analysis.analyze_series(runs, 0.05)
+        self.assertAlmostEqual(res["fits"]["no_gravity"]["slope"], 0.5, places=9)
+        self.assertAlmostEqual(res["fits_circle_amplitude"]["no_gravity"]["slope"], 0.7, places=9)
+        self.assertIsNone(res["fits_circle_amplitude"]["gravity"])
 
     def ols_c_err(self):
         """c's standard error from ordinary least squares over all ten runs, the noise variance

@@ -166,12 +166,17 @@ def analyze_series(results, h_match):
             inert = fit.inertial_numbers(r) or {}   # from the numbers: stored analyses have it too
             pts.append(dict(label=r["label"], H=par["H"], W_top=t["W_top"], W_top_err=t["W_top_err"] or 0.0,
                             gravity=par["gravity"], lx=par["lx"], ly=par["ly"], v_shear=par["v_shear_m_per_s"],
-                            I_top=inert.get("I_top"), I_mid=inert.get("I_mid")))
-    out = dict(points=pts, fits={})
+                            I_top=inert.get("I_top"), I_mid=inert.get("I_mid"),
+                            W_circle=t.get("W_top_circle_fit")))
+    # the same power law of the quarter-circle amplitude: a width from every used height, not only the
+    # top row's (whose erf W scatters most), so the exponent's dependence on the measure shows
+    out = dict(points=pts, fits={}, fits_circle_amplitude={})
     for grav, name in ((False, "no_gravity"), (True, "gravity")):
         grp = [p for p in pts if p["gravity"] == grav]
-        f = fit.power_law([p["H"] for p in grp], [p["W_top"] for p in grp]) if grp else None
-        out["fits"][name] = f
+        out["fits"][name] = fit.power_law([p["H"] for p in grp], [p["W_top"] for p in grp]) if grp else None
+        amp = [p for p in grp if p["W_circle"]]
+        out["fits_circle_amplitude"][name] = (fit.power_law([p["H"] for p in amp], [p["W_circle"] for p in amp])
+                                              if amp else None)
     out["gravity_ratio"] = fit.gravity_ratio(pts, h_match)
     return clean(out)
 

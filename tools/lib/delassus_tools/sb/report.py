@@ -236,6 +236,15 @@ def _series_section(series, figs):
         L += ["Slope with its bootstrap error (runs resampled; half the 16-84 % range) and the rms "
               "log residual of the free fit and of fits with the slope fixed:", "",
               _table(["group", "slope b (bootstrap)", "rms, free b"] + [f"rms, b = {n}" for n in names], alt), ""]
+    amp = [[name.replace("_", " "), _pm(f["slope"], f["slope_err"]), _pm(f["slope"], f.get("slope_bootstrap_err")),
+            _fmt(f.get("rms_log_residual"))] + [_fmt(f["fixed_slopes"][n]["rms_log_residual"])
+                                               if n in f.get("fixed_slopes", {}) else "n/a" for n in names]
+           for name, f in (series.get("fits_circle_amplitude") or {}).items() if f]
+    if amp:
+        L += ["The same power law of the quarter-circle amplitude (W_top_circle_fit: a width from every used "
+              "height, not only the top row's):", "",
+              _table(["group", "slope b (fit)", "slope b (bootstrap)", "rms, free b"]
+                     + [f"rms, b = {n}" for n in names], amp), ""]
     local = [[name.replace("_", " "), f"{_fmt(s['H_lo'])} → {_fmt(s['H_hi'])}", " + ".join(map(str, s["runs"])),
               _pm(s["slope"], s["slope_err"])]
              for name, f in series["fits"].items() if f for s in f.get("local_slopes", [])]
