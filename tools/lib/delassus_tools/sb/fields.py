@@ -277,7 +277,12 @@ def default_label(path):
     stem = os.path.splitext(os.path.basename(path))[0]
     if stem == "run":  # tools/run-case writes runs/<case>/run.h5
         stem = os.path.basename(os.path.dirname(os.path.abspath(path))) or stem
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", stem)
+    return _safe(stem)
+
+
+def _safe(name):
+    """A label that is a file name (the run's figures and xdmf carry it)."""
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
 
 
 def _set_of(path):
@@ -301,7 +306,7 @@ def run_labels(entries):
             for s2, src2 in where[:k]:
                 if s == s2:
                     raise SBInputError(f"{src}: run label {lab} is also {src2}'s (one run given twice?)")
-    return [lab if len(by_label[lab]) == 1 else re.sub(r"[^A-Za-z0-9_.-]+", "_", f"{_set_of(path)}-{lab}")
+    return [lab if len(by_label[lab]) == 1 else _safe(f"{_set_of(path)}-{lab}")
             for lab, path, _ in entries]
 
 
