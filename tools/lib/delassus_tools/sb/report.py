@@ -225,21 +225,19 @@ def _series_section(series, figs):
     L += ["Power law W_top = c H^b (least squares in log-log; paper: b ≈ 2/3):", "",
           _table(["group", "slope b", "prefactor c", "number of runs"], rows), ""]
     names = list(fit.ALTERNATIVE_SLOPES)  # the columns: one definition, each fit read by name
-    alt = []
-    for name, f in series["fits"].items():
-        if f and "slope_bootstrap_err" in f:
-            fixed = f["fixed_slopes"]
-            alt.append([name.replace("_", " "), _pm(f["slope"], f["slope_bootstrap_err"]),
-                        _fmt(f["rms_log_residual"])]
-                       + [_fmt(fixed[n]["rms_log_residual"]) if n in fixed else "n/a" for n in names])
+
+    def residuals(f):   # rms log residual of the free fit, then of each fixed slope
+        fixed = f.get("fixed_slopes", {})
+        return [_fmt(f.get("rms_log_residual"))] + [_fmt(fixed[n]["rms_log_residual"]) if n in fixed else "n/a"
+                                                     for n in names]
+    alt = [[name.replace("_", " "), _pm(f["slope"], f["slope_bootstrap_err"])] + residuals(f)
+           for name, f in series["fits"].items() if f and "slope_bootstrap_err" in f]
     if alt:
         L += ["Slope with its bootstrap error (runs resampled; half the 16-84 % range) and the rms "
               "log residual of the free fit and of fits with the slope fixed:", "",
               _table(["group", "slope b (bootstrap)", "rms, free b"] + [f"rms, b = {n}" for n in names], alt), ""]
-    amp = [[name.replace("_", " "), _pm(f["slope"], f["slope_err"]), _pm(f["slope"], f.get("slope_bootstrap_err")),
-            _fmt(f.get("rms_log_residual"))] + [_fmt(f["fixed_slopes"][n]["rms_log_residual"])
-                                               if n in f.get("fixed_slopes", {}) else "n/a" for n in names]
-           for name, f in (series.get("fits_circle_amplitude") or {}).items() if f]
+    amp = [[name.replace("_", " "), _pm(f["slope"], f["slope_err"]), _pm(f["slope"], f.get("slope_bootstrap_err"))]
+           + residuals(f) for name, f in (series.get("fits_circle_amplitude") or {}).items() if f]
     if amp:
         L += ["The same power law of the quarter-circle amplitude (W_top_circle_fit: a width from every used "
               "height, not only the top row's):", "",
