@@ -433,6 +433,36 @@ class StoredSeries(unittest.TestCase):
             p = analyze(js, js, "-o", os.path.join(d, "twice"), "--figures", "none", expect=2)
             self.assertIn("(one run given twice?)", p.stderr)
 
+    def test_rate_step_beside_the_series(self):
+        """<set>/H8-sK-v0.2 (the H 8 run continued at v_shear / 5 from lambda 120) stays out of the
+        W_top(H) series; sb-reproduce compares it with the run it continues over the last three
+        windows of each (<set>-rate), so the continuation's own first window (its relaxation) and
+        the series run's first are left out."""
+        with tempfile.TemporaryDirectory() as d:
+            out, build = os.path.join(d, "out"), os.path.join(d, "build")
+            no_simulator(build)
+            def put(name, **kw):
+                f = os.path.join(out, "ref-height-gravity", name, "run.h5")
+                os.makedirs(os.path.dirname(f))
+                sb_synthetic.write_run(f, gravity=True, dlambda=10.0, lambda0=80.0, **kw)
+            # the series run's first window 3.4, then 2.8; the continuation relaxes to 2.4 after one window at the slow rate
+            put("H8-s1", H=8.0, W_top=2.8, n_windows=4, window_W_top=lambda lam: 3.4 if lam < 90 else 2.8, seed=71)
+            put("H15-s1", H=15.0, W_top=2.8 * (15 / 8) ** (2 / 3), n_windows=4, seed=72)
+            put("H8-s1-v0.2", H=8.0, W_top=2.8, n_windows=8, seed=73,
+                window_W_top=lambda lam: 3.4 if lam < 90 else 2.8 if lam < 130 else 2.4)
+            p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build, "--out", out,
+                                "--only", "none", "ref-height-gravity"], capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            pts = results(os.path.join(out, "analysis", "ref-height-gravity-series"))["series"]["points"]
+            self.assertEqual(sorted(q["label"] for q in pts), ["H15-s1", "H8-s1"])
+            res = results(os.path.join(out, "analysis", "ref-height-gravity-rate"))
+            got = {r["label"]: (r["lambda_range"], r["top"]["W_top"]) for r in res["runs"]}
+            self.assertEqual(sorted(got), ["H8-s1", "H8-s1-v0.2"])
+            for label, (lam, W) in (("H8-s1", ((90, 120), 2.8)), ("H8-s1-v0.2", ((130, 160), 2.4))):
+                self.assertAlmostEqual(got[label][0][0], lam[0], delta=0.5, msg=label)
+                self.assertAlmostEqual(got[label][0][1], lam[1], delta=0.5, msg=label)
+                self.assertAlmostEqual(got[label][1], W, delta=0.05, msg=label)
+
 
 class Robust(unittest.TestCase):
     """The robustness set (the paper's Fig. 10): W_top 6.0 at H 25.6 on cells of L_x 40, 80, 120

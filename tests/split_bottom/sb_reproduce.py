@@ -132,6 +132,19 @@ class Reproduce(harness.TestCase):
             check(opt(a, "-checkpoint_restart") == os.path.join(WORK, "out", g, "H40-s1", "ckpt")
                   and rest(a) == rest(b) and (int(opt(b, "-sb_windows")), int(opt(a, "-sb_windows"))) == (4, 8),
                   f"{g}/H40-s1-160 continues {g}/H40-s1 with its options to 8 windows: {shlex.join(a)}")
+            # the H 8 rate steps: each seed's run continued at v_shear / 5 and atol / 5 (the same accuracy
+            # relative to v_shear), the series run's dt, cell and case, to 8 windows
+            for seed in ("1", "2"):
+                a = by_dir[os.path.join(WORK, "out", g, f"H8-s{seed}-v0.2")][0]
+                b = by_dir[os.path.join(WORK, "out", g, f"H8-s{seed}")][0]
+                slow = ("-sb_windows", "-checkpoint_restart", "-output_dir", "-checkpoint_dir", "-fc_atol",
+                        "-sb_v_shear", "-fc_max_it")
+                check(opt(a, "-checkpoint_restart") == os.path.join(WORK, "out", g, f"H8-s{seed}", "ckpt")
+                      and rest(a, slow) == rest(b, slow) and opt(a, "-sb_seed") == seed
+                      and (int(opt(b, "-sb_windows")), int(opt(a, "-sb_windows"))) == (4, 8)
+                      and opt(b, "-sb_v_shear") is None and float(opt(a, "-sb_v_shear")) == 0.007 / 5
+                      and abs(float(opt(a, "-fc_atol")) / float(opt(b, "-fc_atol")) - 0.2) < 1e-9,
+                      f"{g}/H8-s{seed}-v0.2 continues {g}/H8-s{seed} at v_shear / 5, atol / 5: {shlex.join(a)}")
         seeds = {a[a.index("-sb_seed") + 1] for a in runs if "/ref-s2" in a[a.index("-output_dir") + 1]}
         check(seeds == {"2"}, f"ref-s2 runs prepared from seed 2 (got {seeds})")
 
