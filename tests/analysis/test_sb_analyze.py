@@ -7,6 +7,7 @@ recovered numbers against the true ones, and the error cases.
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -437,7 +438,8 @@ class StoredSeries(unittest.TestCase):
         """<set>/H8-sK-v0.2 (the H 8 run continued at v_shear / 5 from lambda 120) stays out of the
         W_top(H) series; sb-reproduce compares it with the run it continues over the last three
         windows of each (<set>-rate), so the continuation's own first window (its relaxation) and
-        the series run's first are left out."""
+        the series run's first are left out. --store puts every analysis made where the docs keep it
+        (docs/results/ref-height/: runs and series by name, figures with the series' prefix)."""
         with tempfile.TemporaryDirectory() as d:
             out, build = os.path.join(d, "out"), os.path.join(d, "build")
             no_simulator(build)
@@ -450,9 +452,23 @@ class StoredSeries(unittest.TestCase):
             put("H15-s1", H=15.0, W_top=2.8 * (15 / 8) ** (2 / 3), n_windows=4, seed=72)
             put("H8-s1-v0.2", H=8.0, W_top=2.8, n_windows=8, seed=73,
                 window_W_top=lambda lam: 3.4 if lam < 90 else 2.8 if lam < 130 else 2.4)
+            docs = os.path.join(d, "docs")
             p = subprocess.run(["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build, "--out", out,
-                                "--only", "none", "ref-height-gravity"], capture_output=True, text=True)
+                                "--store", docs, "--only", "none", "ref-height-gravity"], capture_output=True, text=True)
             self.assertEqual(p.returncode, 0, p.stderr)
+            # --store: every analysis made, where the docs keep them, each report's figure links resolving
+            stored = os.path.join(docs, "ref-height")
+            self.assertEqual(sorted(os.listdir(stored)), sorted(
+                ["figures"] + [f"ref-height-gravity-{n}.json" for n in ("H8-s1", "H15-s1", "H8-s1-v0.2", "series", "rate")]
+                + [f"ref-height-gravity-{n}-report.md" for n in ("series", "rate")]))
+            for series, prefix in (("series", "gravity_series_"), ("rate", "gravity_rate_series_")):
+                with open(os.path.join(stored, f"ref-height-gravity-{series}-report.md")) as f:
+                    links = re.findall(r"\]\((figures/[^)]+)\)", f.read())
+                self.assertTrue(links and all(os.path.basename(l).startswith(prefix) for l in links), links)
+                for l in links:
+                    self.assertTrue(os.path.isfile(os.path.join(stored, l)), l)
+            with open(os.path.join(stored, "ref-height-gravity-rate.json")) as f:
+                self.assertEqual(json.load(f), results(os.path.join(out, "analysis", "ref-height-gravity-rate")))
             pts = results(os.path.join(out, "analysis", "ref-height-gravity-series"))["series"]["points"]
             self.assertEqual(sorted(q["label"] for q in pts), ["H15-s1", "H8-s1"])
             res = results(os.path.join(out, "analysis", "ref-height-gravity-rate"))
