@@ -1,5 +1,5 @@
 # tools/sb-analyze on synthetic split-bottom files with known fields (no simulator needed).
-foreach(part Recovery Series StoredSeries Robust Transient Stationarity PowerLawShape HeightRatio Report Errors)
+foreach(part Recovery Series StoredSeries StoredRobust Robust Transient Stationarity PowerLawShape HeightRatio Report Errors)
   delassus_test(NAME analysis.sb_analyze.${part}
                 COMMAND ${DELASSUS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_sb_analyze.py ${part}
                 LABELS unit TIMEOUT 180)

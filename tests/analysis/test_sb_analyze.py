@@ -328,10 +328,16 @@ class Series(unittest.TestCase):
         for args, msg in (((*self.files[:3], stored[0], "--mass-frac", "0.3"), "analysed with --mass-frac 0.2"),
                           ((*self.files[:3], stored[0], "--windows", "0"), "analysed over --windows all"),
                           ((*self.files[:3], stored[0], "--lambda-min", "110"), "was analysed from lambda 100"),
-                          ((self.files[3], stored[0]), "also"),
+                          ((stored[0], stored[0]), "also"),
                           ((os.path.join(d, "absent.json"),), "no such file")):
             p = analyze(*args, "-o", os.path.join(d, "out_refused"), "--figures", "none", expect=2)
             self.assertIn(msg, p.stderr)
+        # a run given as its file and inside a stored analysis: analysed from the file, the stored copy left out
+        p = analyze(*self.files, stored[0], "-o", os.path.join(d, "out_both"), "--figures", "none")
+        self.assertIn("not as stored in", p.stderr)
+        both = results(os.path.join(d, "out_both"))
+        self.assertEqual([r.get("stored_analysis") for r in both["runs"]], [None] * len(self.files))
+        self.assertEqual(both["series"]["fits"], self.res["series"]["fits"])
 
     def test_power_law_width_is_not_a_circle(self):
         top = results(self.out_pw)["runs"][0]["top"]
@@ -478,6 +484,68 @@ class StoredSeries(unittest.TestCase):
                 self.assertAlmostEqual(got[label][0][0], lam[0], delta=0.5, msg=label)
                 self.assertAlmostEqual(got[label][0][1], lam[1], delta=0.5, msg=label)
                 self.assertAlmostEqual(got[label][1], W, delta=0.05, msg=label)
+
+
+class StoredRobust(unittest.TestCase):
+    """tools/sb-reproduce --results-from in the robustness set, whose stored analyses are whole series."""
+
+    def test_robust_series_joins_the_stored_one(self):
+        """With --results-from the stored robust series stand in for the runs whose files are not in
+        --out: a new run (ly50) joins the whole set, a rerun one (v5) comes from its file, and --store
+        puts the whole series where the docs keep it; without --results-from a series of the runs in
+        --out alone is not stored."""
+        with tempfile.TemporaryDirectory() as d:
+            out, stored, build = (os.path.join(d, n) for n in ("out", "stored", "build"))
+            no_simulator(build)
+            def put(root, name, n_windows=32, **kw):
+                f = os.path.join(root, name, "run.h5")
+                os.makedirs(os.path.dirname(f))
+                sb_synthetic.write_run(f, n_windows=n_windows, dlambda=2.5, lambda0=0.0, **kw)
+                return f
+            far = os.path.join(d, "made-elsewhere")
+            ref = put(far, "ref", n_windows=56, W_top=6.0, seed=81)
+            lx40 = put(far, "robust/lx40", lx=40.0, xc=20.3, W_top=6.0, seed=82)
+            v5 = put(far, "robust/v5", W_top=8.0, seed=83)
+            lx120 = put(far, "robust/lx120-140", n_windows=56, lx=120.0, xc=60.3, W_top=6.2, seed=84)
+            os.makedirs(os.path.join(stored, "robust"))
+            for name, files, win in (("robust-series", (ref, lx40, v5), "24-31"), ("robust-140-series", (ref, lx120), "24-55")):
+                analyze(*files, "--windows", win, "-o", os.path.join(d, "an", name), "--figures", "none")
+                shutil.copy(os.path.join(d, "an", name, "results.json"), os.path.join(stored, "robust", name + ".json"))
+            put(out, "robust/v5", W_top=7.0, seed=85)                # run again here: its file, not the stored 8.0
+            put(out, "robust/ly50", ly=50.0, W_top=6.5, seed=86)
+            put(out, "robust/ly50-140", n_windows=56, ly=50.0, W_top=6.4, seed=87)
+            docs = os.path.join(d, "docs")
+            reproduce = ["bash", os.path.join(SRC, "tools", "sb-reproduce"), "--build", build, "--out", out]
+            p = subprocess.run(reproduce + ["--results-from", stored, "--store", docs, "--only", "none", "robust"],
+                               capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            for series, want in (("robust-series", {"ref": 6.0, "lx40": 6.0, "v5": 7.0, "ly50": 6.5}),
+                                 ("robust-140-series", {"ref": 6.0, "lx120-140": 6.2, "ly50-140": 6.4})):
+                res = results(os.path.join(out, "analysis", series))
+                got = {q["label"]: q["W_top"] for q in res["series"]["points"]}
+                self.assertEqual(sorted(got), sorted(want), series)
+                for label, W in want.items():
+                    self.assertAlmostEqual(got[label], W, delta=0.1, msg=f"{series} {label}")
+                here = {r["label"] for r in res["runs"] if not r.get("stored_analysis")}
+                self.assertEqual(here, {"v5", "ly50"} if series == "robust-series" else {"ly50-140"})
+                with open(os.path.join(docs, "robust", series + ".json")) as f:
+                    self.assertEqual(json.load(f), res)
+                with open(os.path.join(docs, "robust", series + "-report.md")) as f:
+                    links = re.findall(r"\]\((figures/[^)]+)\)", f.read())
+                prefix = "140_series_" if series == "robust-140-series" else "series_"
+                self.assertTrue(links and all(os.path.basename(l).startswith(prefix) for l in links), links)
+                for l in links:
+                    self.assertTrue(os.path.isfile(os.path.join(docs, "robust", l)), l)
+            # without --results-from: the runs here alone, the series not stored, the runs' analyses stored
+            shutil.rmtree(os.path.join(out, "analysis"))
+            docs2 = os.path.join(d, "docs2")
+            p = subprocess.run(reproduce + ["--store", docs2, "--only", "none", "robust"], capture_output=True, text=True)
+            self.assertEqual(p.returncode, 0, p.stderr)
+            self.assertIn("analysis/robust-series not stored", p.stdout + p.stderr)
+            self.assertEqual(sorted(q["label"] for q in results(os.path.join(out, "analysis", "robust-series"))["series"]["points"]),
+                             ["ly50", "v5"])
+            self.assertEqual(sorted(os.listdir(os.path.join(docs2, "robust"))),
+                             ["figures", "robust-ly50-140.json", "robust-ly50.json", "robust-v5.json"])
 
 
 class Robust(unittest.TestCase):

@@ -293,6 +293,11 @@ def _set_of(path):
     return os.path.basename(d)
 
 
+def run_key(label, path):
+    """What makes two entries one run: the same label in the same set."""
+    return label, _set_of(path)
+
+
 def run_labels(entries):
     """Labels for runs given as (label, run path, source) -- source the file named on the command
     line (the run file or a stored results.json). A label shared by runs of different sets becomes
@@ -300,7 +305,7 @@ def run_labels(entries):
     ref-height-gravity-H8-s1); one shared within a set is one run given twice (SBInputError)."""
     by_label = {}
     for lab, path, src in entries:
-        by_label.setdefault(lab, []).append((_set_of(path), src))
+        by_label.setdefault(lab, []).append((run_key(lab, path)[1], src))
     for lab, where in by_label.items():
         for k, (s, src) in enumerate(where):
             for s2, src2 in where[:k]:
