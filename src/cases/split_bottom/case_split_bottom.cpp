@@ -295,8 +295,7 @@ private:
 
   PetscErrorCode enter(World *w, int stage) {
     PetscFunctionBeginUser;
-    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "split_bottom: step %" PetscInt_FMT " t %.5g s: %s -> %s%s\n", w->step,
-                          w->t, StageName(stage_), StageName(stage), stage == preshear ? " (shearing starts)" : ""));
+    const int from = stage_;
     if (stage == preshear) {
       t_shear_ = w->t;
       lambda_ = 0;
@@ -325,6 +324,10 @@ private:
     stage_steps_ = block_steps_ = 0;
     rest_ = false;
     applyStage(w);
+    // with the stage's dt: the run's opening line gives the dt it started with (a shear run restarted
+    // from a prepared cell starts at -sb_prepare_dt)
+    PetscCall(PetscPrintf(PETSC_COMM_WORLD, "split_bottom: step %" PetscInt_FMT " t %.5g s: %s -> %s%s, dt %g s\n", w->step,
+                          w->t, StageName(from), StageName(stage_), stage_ == preshear ? " (shearing starts)" : "", w->par.dt));
     PetscFunctionReturn(PETSC_SUCCESS);
   }
 
