@@ -303,15 +303,14 @@ def run_labels(entries):
     line (the run file or a stored results.json). A label shared by runs of different sets becomes
     <set>-<label> (ref-height/H8-s1 and ref-height-gravity/H8-s1: ref-height-H8-s1 and
     ref-height-gravity-H8-s1); one shared within a set is one run given twice (SBInputError)."""
-    by_label = {}
+    first, n_label = {}, {}
     for lab, path, src in entries:
-        by_label.setdefault(lab, []).append((run_key(lab, path)[1], src))
-    for lab, where in by_label.items():
-        for k, (s, src) in enumerate(where):
-            for s2, src2 in where[:k]:
-                if s == s2:
-                    raise SBInputError(f"{src}: run label {lab} is also {src2}'s (one run given twice?)")
-    return [lab if len(by_label[lab]) == 1 else _safe(f"{_set_of(path)}-{lab}")
+        key = run_key(lab, path)
+        if key in first:
+            raise SBInputError(f"{src}: run label {lab} is also {first[key]}'s (one run given twice?)")
+        first[key] = src
+        n_label[lab] = n_label.get(lab, 0) + 1
+    return [lab if n_label[lab] == 1 else _safe(f"{_set_of(path)}-{lab}")
             for lab, path, _ in entries]
 
 
